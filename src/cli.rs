@@ -1,0 +1,268 @@
+//! The command line, LAMMPS style: `talus -in FILE -var NAME V ... -log FILE`.
+
+use crate::commands::registry;
+use crate::input::diagnostics::{Diagnostic, Result};
+use crate::input::source::SourceFile;
+use crate::input::suggest::did_you_mean;
+use crate::input::variables::{valid_name, Variable};
+use crate::output::console::{Console, Echo};
+use crate::simulation::{Options, Simulation};
+use std::io::Read;
+
+/// Where screen output goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Sink {
+    /// Standard output.
+    Stdout,
+    /// Nowhere.
+    None,
+    /// A file.
+    File(String),
+}
+
+/// Parsed command-line arguments.
+#[derive(Debug, Clone)]
+pub struct CommandLine {
+    /// `-in FILE`; `None` reads standard input.
+    pub input: Option<String>,
+    /// `-var NAME V1 V2 ...`, in order.
+    pub vars: Vec<(String, Vec<String>)>,
+    /// `-log FILE|none` (default log.talus).
+    pub log: Option<String>,
+    /// `-screen FILE|none`.
+    pub screen: Sink,
+    /// `-echo`.
+    pub echo: Echo,
+    /// `-skiprun`, `-nt`.
+    pub options: Options,
+    /// `-h`.
+    pub help: bool,
+}
+
+const SWITCHES: &[(&str, &str)] = &[
+    ("-in", "-i"),
+    ("-var", "-v"),
+    ("-log", "-l"),
+    ("-screen", "-sc"),
+    ("-echo", "-e"),
+    ("-skiprun", "-sr"),
+    ("-help", "-h"),
+    ("-nt", "-nt"),
+    ("-nocite", "-nc"),
+];
+
+fn switch_name(arg: &str) -> Option<&'static str> {
+    SWITCHES
+        .iter()
+        .find(|(long, short)| arg == *long || arg == *short)
+        .map(|(long, _)| *long)
+}
+
+fn usage_error(message: String) -> Diagnostic {
+    Diagnostic::new(message).hint("talus -h lists the options, commands and styles")
+}
+
+impl CommandLine {
+    /// Parses the arguments after the program name.
+    pub fn parse(args: &[String]) -> Result<Self> {
+        let mut cl = CommandLine {
+            input: None,
+            vars: Vec::new(),
+            log: Some("log.talus".into()),
+            screen: Sink::Stdout,
+            echo: Echo::Log,
+            options: Options::default(),
+            help: false,
+        };
+        let mut i = 0;
+        let value = |i: usize, what: &str| -> Result<String> {
+            args.get(i + 1)
+                .filter(|v| switch_name(v).is_none())
+                .cloned()
+                .ok_or_else(|| usage_error(format!("option {} needs {what}", args[i])))
+        };
+        while i < args.len() {
+            let arg = &args[i];
+            let Some(switch) = switch_name(arg) else {
+                let known = SWITCHES.iter().flat_map(|(l, s)| [*l, *s]);
+                let mut e = usage_error(format!("unknown command-line option '{arg}'"));
+                if let Some(h) = did_you_mean(arg, known) {
+                    e = e.hint(h);
+                }
+                return Err(e);
+            };
+            match switch {
+                "-in" => {
+                    cl.input = Some(value(i, "a file name")?);
+                    i += 1;
+                }
+                "-var" => {
+                    let name = value(i, "a variable name")?;
+                    if !valid_name(&name) {
+                        return Err(
+                            usage_error(format!("'{name}' is not a valid variable name"))
+                                .hint("variable names use letters, digits and underscores"),
+                        );
+                    }
+                    let mut values = Vec::new();
+                    i += 2;
+                    while i < args.len() && switch_name(&args[i]).is_none() {
+                        values.push(args[i].clone());
+                        i += 1;
+                    }
+                    if values.is_empty() {
+                        return Err(usage_error(format!("-var {name} needs at least one value")));
+                    }
+                    cl.vars.push((name, values));
+                    continue;
+                }
+                "-log" => {
+                    let v = value(i, "a file name or none")?;
+                    cl.log = (v != "none").then_some(v);
+                    i += 1;
+                }
+                "-screen" => {
+                    let v = value(i, "a file name or none")?;
+                    cl.screen = if v == "none" {
+                        Sink::None
+                    } else {
+                        Sink::File(v)
+                    };
+                    i += 1;
+                }
+                "-echo" => {
+                    let v = value(i, "none, screen, log or both")?;
+                    cl.echo = Echo::parse(&v).ok_or_else(|| {
+                        usage_error(format!("-echo takes none, screen, log or both, not '{v}'"))
+                    })?;
+                    i += 1;
+                }
+                "-nt" => {
+                    let v = value(i, "a thread count")?;
+                    cl.options.threads = v
+                        .parse()
+                        .map_err(|_| usage_error(format!("-nt takes a thread count, not '{v}'")))?;
+                    i += 1;
+                }
+                "-skiprun" => cl.options.skiprun = true,
+                "-help" => cl.help = true,
+                _ => {}
+            }
+            i += 1;
+        }
+        Ok(cl)
+    }
+}
+
+/// The text of `talus -h`: options, then every command and style.
+pub fn help_text() -> String {
+    let mut s = format!(
+        "talus {} - SPH for granular flows, driven by LAMMPS-style input scripts\n\n\
+         Usage: talus [-in FILE] [-var NAME VALUE ...] [-log FILE|none] [-screen FILE|none]\n\
+         \x20            [-echo none|screen|log|both] [-skiprun] [-nt THREADS] [-h]\n\
+         With no -in, the script is read from standard input.\n\nCommands:\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    for c in registry::COMMANDS {
+        s.push_str(&format!("  {:<16} {}\n", c.name, c.summary));
+    }
+    s
+}
+
+fn open_screen(sink: &Sink) -> Result<Option<Box<dyn std::io::Write + Send>>> {
+    Ok(match sink {
+        Sink::Stdout => Some(Box::new(std::io::stdout())),
+        Sink::None => None,
+        Sink::File(path) => {
+            Some(Box::new(std::fs::File::create(path).map_err(|e| {
+                usage_error(format!("cannot create screen file '{path}': {e}"))
+            })?))
+        }
+    })
+}
+
+fn read_input(cl: &CommandLine) -> Result<std::sync::Arc<SourceFile>> {
+    match &cl.input {
+        Some(path) => std::fs::read_to_string(path)
+            .map(|text| SourceFile::new(path.as_str(), &text))
+            .map_err(|e| usage_error(format!("cannot read input script '{path}': {e}"))),
+        None => {
+            let mut text = String::new();
+            std::io::stdin()
+                .read_to_string(&mut text)
+                .map_err(|e| usage_error(format!("cannot read standard input: {e}")))?;
+            Ok(SourceFile::new("<stdin>", &text))
+        }
+    }
+}
+
+/// Runs talus with the given arguments; returns the process exit status.
+pub fn main_with_args(args: &[String]) -> i32 {
+    let cl = match CommandLine::parse(args) {
+        Ok(cl) => cl,
+        Err(e) => {
+            eprint!("{e}");
+            return 1;
+        }
+    };
+    if cl.help {
+        print!("{}", help_text());
+        return 0;
+    }
+    let screen = match open_screen(&cl.screen) {
+        Ok(s) => s,
+        Err(e) => {
+            eprint!("{e}");
+            return 1;
+        }
+    };
+    let mut console = Console::new(screen);
+    console.echo = cl.echo;
+    if let Some(path) = &cl.log {
+        if let Err(err) = console.open_log(path, false) {
+            eprint!(
+                "{}",
+                usage_error(format!("cannot open log file '{path}': {err}"))
+            );
+            return 1;
+        }
+    }
+    let mut sim = Simulation::new(console, cl.options.clone());
+    sim.console
+        .line(&format!("talus ({})", env!("CARGO_PKG_VERSION")));
+    let status = run(&mut sim, &cl);
+    let secs = sim.started.elapsed().as_secs();
+    sim.console.line(&format!(
+        "Total wall time: {}:{:02}:{:02}",
+        secs / 3600,
+        secs / 60 % 60,
+        secs % 60
+    ));
+    sim.console.flush();
+    status
+}
+
+fn run(sim: &mut Simulation, cl: &CommandLine) -> i32 {
+    for (name, values) in &cl.vars {
+        let var = Variable::Index {
+            values: values.clone(),
+            current: 0,
+        };
+        // A repeated -var keeps the first, as an index variable would.
+        let _ = sim.vars.define(name, var);
+    }
+    let result = read_input(cl).and_then(|file| sim.run_file(file));
+    match result {
+        Ok(()) => sim.quit.unwrap_or(0),
+        Err(e) => {
+            let text = e.to_string();
+            sim.console.log_line(text.trim_end());
+            if cl.screen == Sink::Stdout {
+                sim.console.screen_line(text.trim_end());
+            } else {
+                eprint!("{text}");
+            }
+            1
+        }
+    }
+}

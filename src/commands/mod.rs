@@ -1,0 +1,27 @@
+//! Script commands, one file per family. Each command is a [`CommandEntry`]
+//! constant in its file plus one line in [`registry`].
+
+pub mod args;
+pub mod flow;
+pub mod output;
+pub mod registry;
+pub mod variable;
+
+use crate::input::diagnostics::Result;
+use crate::simulation::Simulation;
+
+/// The function that executes a command.
+pub type Handler = fn(&mut Simulation, &args::Args) -> Result<()>;
+
+/// A command as the registry knows it.
+#[derive(Clone, Copy)]
+pub struct CommandEntry {
+    /// The name typed in a script.
+    pub name: &'static str,
+    /// One line of syntax, shown in errors and by `talus -h`.
+    pub usage: &'static str,
+    /// What it does, one line.
+    pub summary: &'static str,
+    /// The handler.
+    pub run: Handler,
+}

@@ -1,0 +1,12 @@
+//! talus: smoothed particle hydrodynamics for granular flows, with the
+//! rate-dependent viscoplastic law of Hurley & Andrade (2017), driven by
+//! LAMMPS-style input scripts.
+//!
+//! The crate is layered (see `docs/architecture.md`): [`cli`] and
+//! [`simulation`] on top, then [`commands`], then [`input`] and [`output`].
+
+pub mod cli;
+pub mod commands;
+pub mod input;
+pub mod output;
+pub mod simulation;

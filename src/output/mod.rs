@@ -1,0 +1,3 @@
+//! Output: screen and log.
+
+pub mod console;

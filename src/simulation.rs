@@ -1,0 +1,196 @@
+//! The simulation: owns all state, reads scripts and dispatches each command
+//! to its handler in `crate::commands`.
+
+use crate::commands::{self, args::Args};
+use crate::input::diagnostics::{ChainFrame, Diagnostic, Result};
+use crate::input::lexer::{self, Word};
+use crate::input::script::Script;
+use crate::input::source::{Location, SourceFile, SrcText};
+use crate::input::substitute::{substitute, Resolver};
+use crate::input::variables::Variables;
+use crate::input::{evaluate, suggest};
+use crate::output::console::Console;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Settings from the command line that commands consult.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// `-skiprun`: every `run` does its set-up but no steps.
+    pub skiprun: bool,
+    /// `-nt N`: worker threads (0: all cores).
+    pub threads: usize,
+}
+
+/// Everything one talus process knows.
+pub struct Simulation {
+    /// Variables (they survive `clear`).
+    pub vars: Variables,
+    /// Screen and log.
+    pub console: Console,
+    /// Files being read.
+    pub script: Script,
+    /// Set by `quit`: the exit status.
+    pub quit: Option<i32>,
+    /// Command-line settings.
+    pub options: Options,
+    /// When the process started (for `Total wall time`).
+    pub started: Instant,
+    /// Nesting depth of variable evaluation (guards circular definitions).
+    pub eval_depth: usize,
+}
+
+impl Simulation {
+    /// A fresh simulation writing to `console`.
+    pub fn new(console: Console, options: Options) -> Self {
+        Self {
+            vars: Variables::default(),
+            console,
+            script: Script::default(),
+            quit: None,
+            options,
+            started: Instant::now(),
+            eval_depth: 0,
+        }
+    }
+
+    /// Resets everything but the variables and the output settings (`clear`).
+    pub fn clear(&mut self) {}
+
+    /// Reads and executes `file` to its end (or until `quit`).
+    pub fn run_file(&mut self, file: Arc<SourceFile>) -> Result<()> {
+        self.script.push(file, Vec::new());
+        let result = self.read_loop();
+        if result.is_err() {
+            self.script.clear();
+        }
+        result
+    }
+
+    fn read_loop(&mut self) -> Result<()> {
+        while self.quit.is_none() {
+            let Some(frame) = self.script.frames.last_mut() else {
+                break;
+            };
+            let Some((line, open_triple)) = frame.reader.next_logical() else {
+                self.script.frames.pop();
+                if self.script.frames.is_empty() {
+                    if let Some((label, at)) = self.script.label_search.take() {
+                        return Err(Diagnostic::at(at, format!("label '{label}' was not found"))
+                            .in_command("jump")
+                            .expected(format!("a line 'label {label}' in the file jumped to"))
+                            .hint(
+                                "labels are searched from the top of the file that the jump opens",
+                            ));
+                    }
+                }
+                continue;
+            };
+            forget_finished_loop(frame, &line);
+            if let Some((label, _)) = &self.script.label_search {
+                if is_label_line(&line.text, label) {
+                    self.script.label_search = None;
+                }
+                continue;
+            }
+            if open_triple {
+                let at = line.location(line.text.find("\"\"\"").unwrap_or(0)..line.text.len());
+                return Err(self.with_chain(
+                    Diagnostic::at(at, "unterminated triple quote")
+                        .hint("close the text with \"\"\""),
+                ));
+            }
+            self.console.echo_line(line.text.trim_end());
+            if let Err(e) = self.execute(&line) {
+                return Err(self.with_chain(e));
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds the include/jump chain of the current file to `e`.
+    pub fn with_chain(&self, mut e: Diagnostic) -> Diagnostic {
+        if e.chain.is_empty() {
+            e.chain = self.script.chain();
+        }
+        e
+    }
+
+    /// Substitutes, splits and executes one logical line.
+    pub fn execute(&mut self, line: &SrcText) -> Result<()> {
+        let segments = lexer::segments(line)?;
+        let (text, changed) = substitute(line, &segments, self)?;
+        if changed {
+            self.console.echo_line(text.text.trim_end());
+        }
+        let words = lexer::words(&text)?;
+        self.execute_words(words)
+    }
+
+    /// Executes a command given as words (the name first).
+    pub fn execute_words(&mut self, words: Vec<Word>) -> Result<()> {
+        let Some(name) = words.first() else {
+            return Ok(());
+        };
+        let Some(entry) = commands::registry::find(name.text()) else {
+            let mut e = Diagnostic::at(
+                name.src.whole_location(),
+                format!("unknown command '{}'", name.text()),
+            )
+            .expected("a command name (talus -h lists them)");
+            if let Some(h) = suggest::did_you_mean(name.text(), commands::registry::names()) {
+                e = e.hint(h);
+            }
+            return Err(e);
+        };
+        let args = Args::new(words, entry.usage);
+        (entry.run)(self, &args).map_err(|e| e.in_command(entry.name))
+    }
+
+    /// Substitutes `$` references inside a quoted argument (quotes and `#`
+    /// are plain text there), as `print` and `if` do.
+    pub fn substitute_free(&mut self, text: &SrcText) -> Result<SrcText> {
+        let segments = lexer::free_segments(text)?;
+        Ok(substitute(text, &segments, self)?.0)
+    }
+
+    /// Records how a file was reached, for the diagnostics of its lines.
+    pub fn chain_from(&self, how: &str, at: Location) -> Vec<ChainFrame> {
+        let mut chain = vec![ChainFrame {
+            how: how.to_string(),
+            at,
+        }];
+        chain.extend(self.script.chain());
+        chain
+    }
+}
+
+/// Once reading passes the `jump SELF` that rewound this file, the loop is
+/// over and the jump no longer explains how a line was reached.
+fn forget_finished_loop(frame: &mut crate::input::script::Frame, line: &SrcText) {
+    let passed = frame
+        .chain
+        .first()
+        .is_some_and(|c| c.how == JUMP_SELF && line.pos_at(0).line > c.at.pos.line);
+    if passed {
+        frame.chain.remove(0);
+    }
+}
+
+/// How a `jump SELF` appears in a diagnostic's chain.
+pub const JUMP_SELF: &str = "reached by jump SELF from";
+
+fn is_label_line(text: &str, label: &str) -> bool {
+    let mut words = text.split_whitespace();
+    words.next() == Some("label") && words.next() == Some(label)
+}
+
+impl Resolver for Simulation {
+    fn variable_text(&mut self, name: &str, at: Location) -> Result<String> {
+        evaluate::variable_text(self, name, at)
+    }
+
+    fn immediate_text(&mut self, expr: &SrcText, format: Option<&str>) -> Result<String> {
+        evaluate::immediate_text(self, expr, format)
+    }
+}
