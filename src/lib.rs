@@ -10,3 +10,4 @@ pub mod commands;
 pub mod input;
 pub mod output;
 pub mod simulation;
+pub mod sph;

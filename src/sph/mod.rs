@@ -1,0 +1,44 @@
+//! Pure SPH physics of Hurley & Andrade (2017), floor 1 of talus.
+//!
+//! Plain functions and small structs over values: no scripts, MPI or files.
+//! Vectors are `nalgebra::Vector3<f64>` and tensors `Matrix3<f64>` in every
+//! dimension (2D keeps z components zero); the [`Dimension`] only changes the
+//! kernel normalisation. Neighbour loops are gathers: the engine sums the
+//! pair terms of [`gradient`], [`momentum`] and [`viscosity`] for each
+//! particle. `docs/theory.md` maps every equation to its function and test.
+
+pub mod creep;
+pub mod cubic_spline;
+pub mod density;
+pub mod eos;
+pub mod error;
+pub mod friction;
+pub mod gradient;
+pub mod kernel;
+pub mod lucy;
+pub mod material;
+pub mod momentum;
+pub mod strain;
+pub mod stress;
+pub mod timestep;
+pub mod viscosity;
+pub mod wall;
+
+pub use creep::{inclined_layer, steady_shear, SteadyShear};
+pub use cubic_spline::CubicSpline;
+pub use density::{shepard_density, summation_density};
+pub use eos::{GranularEos, DEFAULT_WALL_RHO0_FACTOR};
+pub use error::ParamError;
+pub use friction::{dilatancy, steady_friction, FrictionLaw, DEFAULT_ETA};
+pub use gradient::velocity_gradient_term;
+pub use kernel::{Dimension, Kernel};
+pub use lucy::Lucy;
+pub use material::{Material, MaterialState};
+pub use momentum::momentum_pair_term;
+pub use strain::{strain_rate, strain_rate_norm, StrainRate};
+pub use stress::{default_epsilon, granular_stress, DEFAULT_EPS_FACTOR};
+pub use timestep::{
+    effective_viscosity, TimestepLimits, COURANT_FACTOR, FORCE_FACTOR, VISCOUS_FACTOR,
+};
+pub use viscosity::{ArtificialViscosity, DEFAULT_ALPHA, PAIR_REGULARISER};
+pub use wall::{wall_velocity, Wall, WallStressMode, DEFAULT_CHI_MAX};

@@ -1,0 +1,201 @@
+//! Wall particles (the paper's "ghost particles"), section 3.4.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::error::ParamError;
+use super::material::Material;
+use super::strain::StrainRate;
+
+/// Default cap on `chi` in Eq. 18 (section 3.4).
+pub const DEFAULT_CHI_MAX: f64 = 1.5;
+
+/// `chi = min(chi_max, 1 + d_b/d_a)` (below Eq. 18), with `d_a`, `d_b` the
+/// distances of the interior particle `a` and wall particle `b` to the wall
+/// surface. A non-positive (or NaN) `d_a` — `a` on or through the surface —
+/// gives `chi_max`, the limit `d_a -> 0+`; a negative `d_b` counts as zero.
+#[inline]
+pub fn chi(d_a: f64, d_b: f64, chi_max: f64) -> f64 {
+    if d_a > 0.0 {
+        (1.0 + d_b.max(0.0) / d_a).min(chi_max)
+    } else {
+        chi_max
+    }
+}
+
+/// Eq. 18: the velocity interior particle `a` sees for wall particle `b`,
+/// `v_b = (1 - chi) v_a + chi v_w` (linear extrapolation through the wall
+/// surface, where the velocity is `v_w`, for `chi = 1 + d_b/d_a`).
+#[inline]
+pub fn wall_velocity(v_a: &Vector3<f64>, v_w: &Vector3<f64>, chi: f64) -> Vector3<f64> {
+    v_a * (1.0 - chi) + v_w * chi
+}
+
+/// Which stress interior particle `a` sees on wall particle `b`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WallStressMode {
+    /// `sigma_b = sigma_a` (no slip).
+    NoSlip,
+    /// `sigma_b` from Eq. 2 with the wall friction law, the wall particle's
+    /// own pressure and the strain rate seen at `a`.
+    FrictionalSlip,
+    /// `sigma_b = w sigma_a + (1 - w) sigma_frictional`, `0 <= w <= 1`
+    /// (`w = 1` is no slip).
+    Weighted(f64),
+}
+
+/// A wall: its stress mode, the material it presents (wall EOS with lower
+/// `rho0`, wall friction law `mu_b`, see [`Material::for_wall`]) and
+/// `chi_max`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    mode: WallStressMode,
+    material: Material,
+    chi_max: f64,
+}
+
+impl Wall {
+    /// A wall; `chi_max >= 1` and finite, a `Weighted` weight in `[0, 1]`.
+    pub fn new(mode: WallStressMode, material: Material, chi_max: f64) -> Result<Self, ParamError> {
+        if !(chi_max.is_finite() && chi_max >= 1.0) {
+            return Err(ParamError::new(format!(
+                "wall chi_max must be a finite number >= 1, got {chi_max}"
+            )));
+        }
+        if let WallStressMode::Weighted(w) = mode {
+            if !(0.0..=1.0).contains(&w) {
+                return Err(ParamError::new(format!(
+                    "wall no-slip weight must lie in [0, 1], got {w}"
+                )));
+            }
+        }
+        Ok(Self {
+            mode,
+            material,
+            chi_max,
+        })
+    }
+
+    /// The stress mode.
+    pub fn mode(&self) -> WallStressMode {
+        self.mode
+    }
+
+    /// The wall's material (EOS for wall particles, friction `mu_b`).
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// The cap `chi_max`.
+    pub fn chi_max(&self) -> f64 {
+        self.chi_max
+    }
+
+    /// Eq. 18 for this wall: velocity of wall particle `b` seen by `a`.
+    #[inline]
+    pub fn velocity_seen(
+        &self,
+        v_a: &Vector3<f64>,
+        v_w: &Vector3<f64>,
+        d_a: f64,
+        d_b: f64,
+    ) -> Vector3<f64> {
+        wall_velocity(v_a, v_w, chi(d_a, d_b, self.chi_max))
+    }
+
+    /// Stress of wall particle `b` (density `rho_b`) seen by `a` (stress
+    /// `sigma_a`, strain rate `strain_a` computed with Eq. 18 velocities).
+    #[inline]
+    pub fn stress_seen(
+        &self,
+        sigma_a: &Matrix3<f64>,
+        rho_b: f64,
+        strain_a: &StrainRate,
+    ) -> Matrix3<f64> {
+        let frictional = || self.material.evaluate(rho_b, strain_a).stress;
+        match self.mode {
+            WallStressMode::NoSlip => *sigma_a,
+            WallStressMode::FrictionalSlip => frictional(),
+            WallStressMode::Weighted(w) => sigma_a * w + frictional() * (1.0 - w),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::eos::{GranularEos, DEFAULT_WALL_RHO0_FACTOR};
+    use crate::sph::friction::FrictionLaw;
+
+    fn wall(mode: WallStressMode) -> Wall {
+        let eos = GranularEos::new(1e5, 1550.0, 1.5).unwrap();
+        let interior =
+            Material::new(eos, FrictionLaw::constant(0.435).unwrap(), 0.0, 1.44e-6).unwrap();
+        let mat = Material::for_wall(
+            &interior,
+            FrictionLaw::constant(0.18).unwrap(),
+            DEFAULT_WALL_RHO0_FACTOR,
+        )
+        .unwrap();
+        Wall::new(mode, mat, DEFAULT_CHI_MAX).unwrap()
+    }
+
+    fn shear(g: f64) -> StrainRate {
+        let mut l = Matrix3::zeros();
+        l[(0, 2)] = g;
+        StrainRate::from_velocity_gradient(&l)
+    }
+
+    #[test]
+    fn chi_values_and_clamp() {
+        // 1 + d_b/d_a below the cap, chi_max above it and as d_a -> 0.
+        assert_eq!(chi(0.01, 0.002, 1.5), 1.2);
+        assert_eq!(chi(0.01, 0.0, 1.5), 1.0);
+        assert_eq!(chi(0.001, 0.01, 1.5), 1.5);
+        assert_eq!(chi(1e-300, 0.01, 1.5), 1.5);
+        assert_eq!(chi(0.0, 0.01, 1.5), 1.5);
+        assert_eq!(chi(-0.001, 0.01, 1.5), 1.5);
+        assert_eq!(chi(f64::NAN, 0.01, 1.5), 1.5);
+        assert_eq!(chi(0.01, -0.002, 1.5), 1.0);
+    }
+
+    #[test]
+    fn eq18_extrapolates_through_the_surface() {
+        // d_a = 0.01, d_b = 0.004 (chi = 1.4): the line through (d_a, v_a)
+        // and (0, v_w) reaches v_w - 0.4 (v_a - v_w) at -d_b.
+        let w = wall(WallStressMode::FrictionalSlip);
+        let (va, vw) = (Vector3::new(2.0, 0.0, -1.0), Vector3::new(0.5, 0.0, 0.0));
+        let vb = w.velocity_seen(&va, &vw, 0.01, 0.004);
+        assert!((vb - (vw - (va - vw) * 0.4)).norm() < 1e-15);
+        // Static wall, chi = 1: the wall particle is at rest.
+        assert_eq!(wall_velocity(&va, &Vector3::zeros(), 1.0), Vector3::zeros());
+    }
+
+    #[test]
+    fn stress_modes() {
+        // NoSlip copies sigma_a; FrictionalSlip is Eq. 2 with mu_b = 0.18 and
+        // the wall's pressure at rho_b (rho0_wall = 1534.5); Weighted blends.
+        let s = shear(2.0);
+        let sigma_a = Matrix3::new(-900.0, 0.0, 400.0, 0.0, -900.0, 0.0, 400.0, 0.0, -900.0);
+        let rho_b = 1560.0;
+        let p_b = 1e5 * ((rho_b / 1534.5f64).powf(1.5) - 1.0);
+        let fr = wall(WallStressMode::FrictionalSlip).stress_seen(&sigma_a, rho_b, &s);
+        assert!((fr[(1, 1)] + p_b).abs() < 1e-9 * p_b);
+        let tau = 0.18 * p_b * 2.0 / (2.0 + 1.44e-6);
+        assert!((fr[(0, 2)] - tau).abs() < 1e-12 * tau);
+        assert_eq!(
+            wall(WallStressMode::NoSlip).stress_seen(&sigma_a, rho_b, &s),
+            sigma_a
+        );
+        let mix = wall(WallStressMode::Weighted(0.25)).stress_seen(&sigma_a, rho_b, &s);
+        assert!((mix - (sigma_a * 0.25 + fr * 0.75)).norm() < 1e-12 * sigma_a.norm());
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let m = *wall(WallStressMode::NoSlip).material();
+        assert!(Wall::new(WallStressMode::NoSlip, m, 0.5).is_err());
+        assert!(Wall::new(WallStressMode::NoSlip, m, f64::INFINITY).is_err());
+        assert!(Wall::new(WallStressMode::Weighted(1.5), m, 1.5).is_err());
+        assert!(Wall::new(WallStressMode::Weighted(f64::NAN), m, 1.5).is_err());
+    }
+}
