@@ -5,9 +5,14 @@
 //! The crate is layered (see `docs/architecture.md`): [`cli`] and
 //! [`simulation`] on top, then [`commands`], then [`input`] and [`output`].
 
+// Diagnostics are large (location, hint, chain) but only travel on the error
+// path of script handling, never through particle loops.
+#![allow(clippy::result_large_err)]
+
 pub mod cli;
 pub mod commands;
 pub mod input;
 pub mod output;
 pub mod simulation;
 pub mod sph;
+pub mod system;
