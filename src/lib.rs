@@ -12,6 +12,7 @@
 pub mod cli;
 pub mod commands;
 pub mod input;
+pub mod neighbor;
 pub mod output;
 pub mod simulation;
 pub mod sph;

@@ -10,6 +10,7 @@ use crate::input::substitute::{substitute, Resolver};
 use crate::input::variables::Variables;
 use crate::input::{evaluate, suggest};
 use crate::output::console::Console;
+use crate::system::System;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -38,6 +39,8 @@ pub struct Simulation {
     pub started: Instant,
     /// Nesting depth of variable evaluation (guards circular definitions).
     pub eval_depth: usize,
+    /// The particles, their box and their clock.
+    pub system: System,
 }
 
 impl Simulation {
@@ -51,11 +54,14 @@ impl Simulation {
             options,
             started: Instant::now(),
             eval_depth: 0,
+            system: System::default(),
         }
     }
 
     /// Resets everything but the variables and the output settings (`clear`).
-    pub fn clear(&mut self) {}
+    pub fn clear(&mut self) {
+        self.system = System::default();
+    }
 
     /// Reads and executes `file` to its end (or until `quit`).
     pub fn run_file(&mut self, file: Arc<SourceFile>) -> Result<()> {
