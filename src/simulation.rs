@@ -3,6 +3,7 @@
 
 use crate::commands::{self, args::Args};
 use crate::input::diagnostics::{ChainFrame, Diagnostic, Result};
+use crate::input::expr::FormulaRngs;
 use crate::input::lexer::{self, Word};
 use crate::input::script::Script;
 use crate::input::source::{Location, SourceFile, SrcText};
@@ -21,6 +22,9 @@ pub struct Options {
     pub skiprun: bool,
     /// `-nt N`: worker threads (0: all cores).
     pub threads: usize,
+    /// Stop with an error after this many commands (used by the fuzz tests,
+    /// where a mutated loop may never end).
+    pub command_limit: Option<u64>,
 }
 
 /// Everything one talus process knows.
@@ -41,6 +45,10 @@ pub struct Simulation {
     pub eval_depth: usize,
     /// The particles, their box and their clock.
     pub system: System,
+    /// Commands executed so far.
+    pub commands_executed: u64,
+    /// The random generators of `random()` and `normal()` in formulas.
+    pub rngs: FormulaRngs,
 }
 
 impl Simulation {
@@ -55,6 +63,8 @@ impl Simulation {
             started: Instant::now(),
             eval_depth: 0,
             system: System::default(),
+            commands_executed: 0,
+            rngs: FormulaRngs::new(0),
         }
     }
 
@@ -125,7 +135,9 @@ impl Simulation {
     /// Substitutes, splits and executes one logical line.
     pub fn execute(&mut self, line: &SrcText) -> Result<()> {
         let segments = lexer::segments(line)?;
-        let (text, changed) = substitute(line, &segments, self)?;
+        let (text, changed) = substitute(line, &segments, self).map_err(|e| {
+            e.hint_if_none("see docs/commands/variable.md for $x, ${name} and $(formula)")
+        })?;
         if changed {
             self.console.echo_line(text.text.trim_end());
         }
@@ -149,8 +161,25 @@ impl Simulation {
             }
             return Err(e);
         };
+        self.commands_executed += 1;
+        if self
+            .options
+            .command_limit
+            .is_some_and(|limit| self.commands_executed > limit)
+        {
+            return Err(Diagnostic::at(
+                name.src.whole_location(),
+                "command limit reached",
+            ));
+        }
         let args = Args::new(words, entry.usage);
-        (entry.run)(self, &args).map_err(|e| e.in_command(entry.name))
+        (entry.run)(self, &args).map_err(|e| {
+            e.in_command(entry.name).hint_if_none(format!(
+                "usage: {}; see docs/commands/{}.md",
+                entry.usage,
+                entry.name.replace('/', "_")
+            ))
+        })
     }
 
     /// Substitutes `$` references inside a quoted argument (quotes and `#`

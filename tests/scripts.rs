@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! # expect-error: unknown command 'atom_stlye'
-//! # expect-at: 3:1
+//! # expect-at: 3:1          (or FILE:LINE:COL for an included file)
 //! ```
 //!
 //! A `NAME.args` file beside a script holds extra command-line arguments.
@@ -30,6 +30,7 @@ fn run(script: &Path) -> (i32, String, String) {
     let name = script.file_name().unwrap().to_str().unwrap();
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_talus"));
     cmd.current_dir(dir).args(["-in", name, "-log", "none"]);
+    cmd.env("TALUS_TEST_VALUE", "from-the-environment");
     let args_file = script.with_extension("args");
     if let Ok(extra) = std::fs::read_to_string(&args_file) {
         cmd.args(extra.split_whitespace());
@@ -98,7 +99,13 @@ fn bad_scripts_fail_with_their_stated_error() {
         let (code, stdout, stderr) = run(&script);
         let all = format!("{stdout}{stderr}");
         let first_error = all.lines().find(|l| l.starts_with("ERROR")).unwrap_or("");
-        let located = all.contains(&format!("--> {name}:{at}\n"));
+        // `expect-at` is LINE:COL in the script itself, or FILE:LINE:COL.
+        let place = if at.matches(':').count() == 2 {
+            at.clone()
+        } else {
+            format!("{name}:{at}")
+        };
+        let located = all.contains(&format!("--> {place}\n"));
         let carets = all
             .lines()
             .any(|l| l.trim_start().starts_with('|') && l.contains('^'));

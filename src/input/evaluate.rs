@@ -3,7 +3,7 @@
 //! substitute as "%.15g", immediate `$()` values as "%.20g" (LAMMPS).
 
 use super::diagnostics::{ChainFrame, Diagnostic, Result};
-use super::expr::{self, ExprError, Value};
+use super::expr::{self, ExprError, Mode, Value};
 use super::format;
 use super::source::{Location, SrcText};
 use super::suggest::did_you_mean;
@@ -30,6 +30,16 @@ pub fn check_formula(formula: &SrcText) -> Result<()> {
 
 /// Evaluates `formula` to a value (scalar or per-atom).
 pub fn value(sim: &mut Simulation, formula: &SrcText) -> Result<Value> {
+    evaluate_in(sim, formula, Mode::Equal)
+}
+
+/// Evaluates an atom-style `formula`: one value per local atom.
+pub fn atom_values(sim: &mut Simulation, formula: &SrcText) -> Result<Vec<f64>> {
+    let n = sim.system.atoms.nlocal;
+    Ok(evaluate_in(sim, formula, Mode::Atom)?.into_per_atom(n))
+}
+
+fn evaluate_in(sim: &mut Simulation, formula: &SrcText, mode: Mode) -> Result<Value> {
     let parsed = expr::parse(&formula.text).map_err(|e| expr_diagnostic(formula, e))?;
     if sim.eval_depth >= MAX_DEPTH {
         return Err(Diagnostic::at(
@@ -40,8 +50,9 @@ pub fn value(sim: &mut Simulation, formula: &SrcText) -> Result<Value> {
     }
     sim.eval_depth += 1;
     let result = {
+        let nlocal = sim.system.atoms.nlocal;
         let mut ctx = crate::input::context::SimContext::new(sim);
-        expr::eval(&parsed, &mut ctx)
+        expr::evaluate(&parsed, &mut ctx, mode, nlocal)
     };
     sim.eval_depth -= 1;
     result.map_err(|e| expr_diagnostic(formula, e))

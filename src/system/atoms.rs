@@ -57,6 +57,13 @@ pub struct Atoms {
     pub stress: Vec<Matrix3<f64>>,
     /// Full strain-rate tensor D (Eq. 2), kept for walls and output.
     pub strain: Vec<Matrix3<f64>>,
+    /// Wall surface of a wall particle: 0 for none, else 1 + the index of
+    /// the surface in the run's wall table (set by `fix sph/wall`).
+    pub wall: Vec<u32>,
+    /// Distance of a wall particle to its wall surface (`d_b` of Eq. 18).
+    pub wall_dist: Vec<f64>,
+    /// Velocity `v_w` of the wall surface at a wall particle (Eq. 18).
+    pub wall_vel: Vec<Vector3<f64>>,
 }
 
 /// The values of one new atom.
@@ -121,12 +128,22 @@ impl Atoms {
         self.beta.push(0.0);
         self.stress.push(Matrix3::zeros());
         self.strain.push(Matrix3::zeros());
+        self.wall.push(0);
+        self.wall_dist.push(0.0);
+        self.wall_vel.push(zero);
     }
 
     /// Appends a halo copy of atom `src` shifted by `shift`; returns its index.
     pub fn push_halo_copy(&mut self, src: usize, shift: Vector3<f64>) -> usize {
         let i = self.len();
-        self.push_raw(self.tag[src], self.kind[src], self.mask[src], self.x[src] + shift, self.mass[src], self.rho[src]);
+        self.push_raw(
+            self.tag[src],
+            self.kind[src],
+            self.mask[src],
+            self.x[src] + shift,
+            self.mass[src],
+            self.rho[src],
+        );
         self.copy_fields(src, i);
         self.x[i] = self.x[src] + shift;
         i
@@ -138,8 +155,30 @@ impl Atoms {
             ($($f:ident),*) => { $( self.$f[dst] = self.$f[src]; )* };
         }
         copy!(
-            tag, kind, mask, x, v, vest, f, image, mass, rho, drho, esph, desph, cv, rho_sum, pressure,
-            strain_rate, mu, beta, stress, strain
+            tag,
+            kind,
+            mask,
+            x,
+            v,
+            vest,
+            f,
+            image,
+            mass,
+            rho,
+            drho,
+            esph,
+            desph,
+            cv,
+            rho_sum,
+            pressure,
+            strain_rate,
+            mu,
+            beta,
+            stress,
+            strain,
+            wall,
+            wall_dist,
+            wall_vel
         );
     }
 
@@ -153,8 +192,30 @@ impl Atoms {
             ($($f:ident),*) => { $( self.$f.truncate(n); )* };
         }
         cut!(
-            tag, kind, mask, x, v, vest, f, image, mass, rho, drho, esph, desph, cv, rho_sum, pressure,
-            strain_rate, mu, beta, stress, strain
+            tag,
+            kind,
+            mask,
+            x,
+            v,
+            vest,
+            f,
+            image,
+            mass,
+            rho,
+            drho,
+            esph,
+            desph,
+            cv,
+            rho_sum,
+            pressure,
+            strain_rate,
+            mu,
+            beta,
+            stress,
+            strain,
+            wall,
+            wall_dist,
+            wall_vel
         );
     }
 
@@ -163,8 +224,8 @@ impl Atoms {
     pub fn retain_local(&mut self, remove: &[bool]) {
         debug_assert_eq!(self.nhalo(), 0);
         let mut k = 0;
-        for i in 0..self.nlocal {
-            if !remove[i] {
+        for (i, &gone) in remove.iter().enumerate().take(self.nlocal) {
+            if !gone {
                 if k != i {
                     self.copy_fields(i, k);
                 }
@@ -184,8 +245,30 @@ impl Atoms {
         }
         self.truncate_halo();
         perm!(
-            tag, kind, mask, x, v, vest, f, image, mass, rho, drho, esph, desph, cv, rho_sum, pressure,
-            strain_rate, mu, beta, stress, strain
+            tag,
+            kind,
+            mask,
+            x,
+            v,
+            vest,
+            f,
+            image,
+            mass,
+            rho,
+            drho,
+            esph,
+            desph,
+            cv,
+            rho_sum,
+            pressure,
+            strain_rate,
+            mu,
+            beta,
+            stress,
+            strain,
+            wall,
+            wall_dist,
+            wall_vel
         );
     }
 

@@ -1,0 +1,1 @@
+print "inside leaf.inc, depth=${depth}"
