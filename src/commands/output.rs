@@ -99,7 +99,13 @@ fn log(sim: &mut Simulation, args: &Args) -> Result<()> {
 
 fn echo(sim: &mut Simulation, args: &Args) -> Result<()> {
     args.count(1, 1)?;
-    let k = args.choice(0, "echo setting", &["none", "screen", "log", "both"])?;
-    sim.console.echo = Echo::parse(["none", "screen", "log", "both"][k]).unwrap_or(Echo::Log);
+    const SETTINGS: [(&str, Echo); 4] = [
+        ("none", Echo::None),
+        ("screen", Echo::Screen),
+        ("log", Echo::Log),
+        ("both", Echo::Both),
+    ];
+    let k = args.choice(0, "echo setting", &SETTINGS.map(|(name, _)| name))?;
+    sim.console.echo = SETTINGS[k].1;
     Ok(())
 }
