@@ -2,10 +2,19 @@
 //! constant in its file plus one line in [`registry`].
 
 pub mod args;
+pub mod atom_util;
+pub mod box_atoms;
 pub mod flow;
+pub mod group;
+pub mod lattice;
 pub mod output;
+pub mod park;
+pub mod region;
 pub mod registry;
+pub mod set;
+pub mod setup;
 pub mod variable;
+pub mod velocity;
 
 use crate::input::diagnostics::Result;
 use crate::simulation::Simulation;

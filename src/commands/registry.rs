@@ -1,20 +1,37 @@
 //! Every command talus knows: one line each.
 
-use super::{flow, output, variable, CommandEntry};
+use super::{
+    box_atoms, flow, group, lattice, output, region, set, setup, variable, velocity, CommandEntry,
+};
 
 /// All commands, in the order `talus -h` lists them.
 pub const COMMANDS: &[CommandEntry] = &[
+    setup::ATOM_MODIFY,
+    setup::ATOM_STYLE,
+    setup::BOUNDARY,
     flow::CLEAR,
+    box_atoms::CREATE_ATOMS,
+    box_atoms::CREATE_BOX,
+    box_atoms::DELETE_ATOMS,
+    setup::DIMENSION,
+    box_atoms::DISPLACE_ATOMS,
     output::ECHO,
+    group::GROUP,
     flow::IF,
     flow::INCLUDE,
     flow::JUMP,
     flow::LABEL,
+    lattice::LATTICE,
     output::LOG,
+    box_atoms::MASS,
     flow::NEXT,
     output::PRINT,
     flow::QUIT,
+    region::REGION,
+    set::SET,
+    setup::UNITS,
     variable::VARIABLE,
+    velocity::VELOCITY,
 ];
 
 /// The command called `name`.
