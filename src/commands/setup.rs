@@ -9,6 +9,7 @@ use crate::simulation::Simulation;
 use crate::system::default_timestep;
 use crate::system::domain::Boundary;
 use crate::system::lattice::Units;
+use crate::system::AtomModify;
 
 /// `units STYLE`.
 pub const UNITS: CommandEntry = CommandEntry {
@@ -162,30 +163,6 @@ fn atom_style(sim: &mut Simulation, args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Settings of `atom_modify`, with the LAMMPS defaults.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AtomModify {
-    /// `id yes|no`: whether atoms have IDs (talus atoms always have them).
-    pub id: bool,
-    /// `map array|hash|yes`: how tags are looked up (`None`: not requested).
-    pub map: Option<String>,
-    /// `sort Nfreq binsize`: sort every `Nfreq` steps (0 = never).
-    pub sort_every: u64,
-    /// Bin size of the spatial sort (0 = half the neighbour cutoff).
-    pub sort_binsize: f64,
-}
-
-impl Default for AtomModify {
-    fn default() -> Self {
-        AtomModify {
-            id: true,
-            map: None,
-            sort_every: 1000,
-            sort_binsize: 0.0,
-        }
-    }
-}
-
 /// Parses the keywords of `atom_modify` on top of `settings`; `box_exists`
 /// tells whether the keywords that must precede the box are still allowed.
 pub fn parse_atom_modify(args: &Args, settings: &mut AtomModify, box_exists: bool) -> Result<()> {
@@ -249,10 +226,10 @@ pub fn parse_atom_modify(args: &Args, settings: &mut AtomModify, box_exists: boo
 }
 
 fn atom_modify(sim: &mut Simulation, args: &Args) -> Result<()> {
-    // The settings are validated here; talus keeps every atom in a tag map
-    // and sorts spatially at reneighbouring, so nothing else consults them yet.
-    let mut settings = AtomModify::default();
-    parse_atom_modify(args, &mut settings, sim.system.domain.is_some())
+    let mut settings = sim.system.atom_modify.clone();
+    parse_atom_modify(args, &mut settings, sim.system.domain.is_some())?;
+    sim.system.atom_modify = settings;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -146,6 +146,9 @@ impl EvalContext for SimContext<'_> {
             "dt" => Ok(sys.dt),
             "time" => Ok(sys.time),
             "cpu" => Ok(self.sim.started.elapsed().as_secs_f64()),
+            "xlat" => Ok(sys.lattice.spacings().x),
+            "ylat" => Ok(sys.lattice.spacings().y),
+            "zlat" => Ok(sys.lattice.spacings().z),
             "atoms" => self.require_box().map(|_| sys.atoms.nlocal as f64),
             "ke" => self.require_box().map(|_| {
                 let a = &sys.atoms;

@@ -14,6 +14,30 @@ use lattice::{Lattice, Units};
 use region::Region;
 use std::collections::BTreeMap;
 
+/// Settings of `atom_modify`, with the LAMMPS defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtomModify {
+    /// `id yes|no`: whether atoms have IDs (talus atoms always have them).
+    pub id: bool,
+    /// `map array|hash|yes`: how tags are looked up (`None`: not requested).
+    pub map: Option<String>,
+    /// `sort Nfreq binsize`: sort every `Nfreq` steps (0 = never).
+    pub sort_every: u64,
+    /// Bin size of the spatial sort (0 = half the neighbour cutoff).
+    pub sort_binsize: f64,
+}
+
+impl Default for AtomModify {
+    fn default() -> Self {
+        AtomModify {
+            id: true,
+            map: None,
+            sort_every: 1000,
+            sort_binsize: 0.0,
+        }
+    }
+}
+
 /// Everything that describes the particles and their box.
 #[derive(Debug)]
 pub struct System {
@@ -45,6 +69,8 @@ pub struct System {
     pub dt: f64,
     /// Whether `atom_style` chose the SPH fields (it must, for SPH pair styles).
     pub atom_style: String,
+    /// `atom_modify` settings.
+    pub atom_modify: AtomModify,
 }
 
 impl Default for System {
@@ -64,6 +90,7 @@ impl Default for System {
             time: 0.0,
             dt: default_timestep(Units::Lj),
             atom_style: "atomic".to_string(),
+            atom_modify: AtomModify::default(),
         }
     }
 }
