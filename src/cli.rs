@@ -2,7 +2,7 @@
 
 use crate::commands::registry;
 use crate::input::diagnostics::{Diagnostic, Result};
-use crate::input::source::SourceFile;
+use crate::input::source::{decode_script, SourceFile};
 use crate::input::suggest::did_you_mean;
 use crate::input::variables::{valid_name, Variable};
 use crate::output::console::{Console, Echo};
@@ -181,23 +181,52 @@ fn open_screen(sink: &Sink) -> Result<Option<Box<dyn std::io::Write + Send>>> {
     })
 }
 
-fn read_input(cl: &CommandLine) -> Result<std::sync::Arc<SourceFile>> {
-    match &cl.input {
-        Some(path) => std::fs::read_to_string(path)
-            .map(|text| SourceFile::new(path.as_str(), &text))
-            .map_err(|e| usage_error(format!("cannot read input script '{path}': {e}"))),
+fn read_input(cl: &CommandLine, console: &mut Console) -> Result<std::sync::Arc<SourceFile>> {
+    let (name, bytes) = match &cl.input {
+        Some(path) => (
+            path.as_str(),
+            std::fs::read(path)
+                .map_err(|e| usage_error(format!("cannot read input script '{path}': {e}")))?,
+        ),
         None => {
-            let mut text = String::new();
+            let mut bytes = Vec::new();
             std::io::stdin()
-                .read_to_string(&mut text)
+                .read_to_end(&mut bytes)
                 .map_err(|e| usage_error(format!("cannot read standard input: {e}")))?;
-            Ok(SourceFile::new("<stdin>", &text))
+            ("<stdin>", bytes)
+        }
+    };
+    let (text, warnings) = decode_script(&bytes)
+        .map_err(|e| Diagnostic::new(format!("input script '{name}', {e}")))?;
+    for w in warnings {
+        console.warning(&format!("{name}: {w}"));
+    }
+    Ok(SourceFile::new(name, &text))
+}
+
+/// Stack of the interpreter thread: formulas and variables nest (within
+/// their limits) deeper than a default 8 MiB main stack allows.
+const INTERPRETER_STACK: usize = 512 << 20;
+
+/// Runs talus with the given arguments; returns the process exit status.
+/// The script runs on a thread with a large stack; should talus itself fail
+/// (a bug), the message says so and the status is 1.
+pub fn main_with_args(args: &[String]) -> i32 {
+    let args = args.to_vec();
+    let worker = std::thread::Builder::new()
+        .name("talus".into())
+        .stack_size(INTERPRETER_STACK)
+        .spawn(move || interpret(&args));
+    match worker.map(|w| w.join()) {
+        Ok(Ok(status)) => status,
+        _ => {
+            eprintln!("ERROR: talus stopped on an internal error (a bug); please report it with the input script");
+            1
         }
     }
 }
 
-/// Runs talus with the given arguments; returns the process exit status.
-pub fn main_with_args(args: &[String]) -> i32 {
+fn interpret(args: &[String]) -> i32 {
     let cl = match CommandLine::parse(args) {
         Ok(cl) => cl,
         Err(e) => {
@@ -251,7 +280,7 @@ fn run(sim: &mut Simulation, cl: &CommandLine) -> i32 {
         // A repeated -var keeps the first, as an index variable would.
         let _ = sim.vars.define(name, var);
     }
-    let result = read_input(cl).and_then(|file| sim.run_file(file));
+    let result = read_input(cl, &mut sim.console).and_then(|file| sim.run_file(file));
     match result {
         Ok(()) => sim.quit.unwrap_or(0),
         Err(e) => {

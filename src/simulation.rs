@@ -47,6 +47,8 @@ pub struct Simulation {
     pub system: System,
     /// Commands executed so far.
     pub commands_executed: u64,
+    /// Nesting of commands executed by commands (`if`).
+    pub execute_depth: usize,
     /// The random generators of `random()` and `normal()` in formulas.
     pub rngs: FormulaRngs,
 }
@@ -64,6 +66,7 @@ impl Simulation {
             eval_depth: 0,
             system: System::default(),
             commands_executed: 0,
+            execute_depth: 0,
             rngs: FormulaRngs::new(0),
         }
     }
@@ -89,22 +92,23 @@ impl Simulation {
                 break;
             };
             let Some((line, open_triple)) = frame.reader.next_logical() else {
+                let depth = self.script.frames.len();
                 self.script.frames.pop();
-                if self.script.frames.is_empty() {
-                    if let Some((label, at)) = self.script.label_search.take() {
-                        return Err(Diagnostic::at(at, format!("label '{label}' was not found"))
-                            .in_command("jump")
-                            .expected(format!("a line 'label {label}' in the file jumped to"))
-                            .hint(
-                                "labels are searched from the top of the file that the jump opens",
-                            ));
-                    }
+                if let Some(search) = self.script.label_search.take_if(|s| s.depth == depth) {
+                    let label = search.label;
+                    return Err(Diagnostic::at(
+                        search.at,
+                        format!("label '{label}' was not found"),
+                    )
+                    .in_command("jump")
+                    .expected(format!("a line 'label {label}' in the file jumped to"))
+                    .hint("labels are searched from the top of the file that the jump opens"));
                 }
                 continue;
             };
             forget_finished_loop(frame, &line);
-            if let Some((label, _)) = &self.script.label_search {
-                if is_label_line(&line.text, label) {
+            if let Some(search) = &self.script.label_search {
+                if is_label_line(&line.text, &search.label) {
                     self.script.label_search = None;
                 }
                 continue;
@@ -124,16 +128,31 @@ impl Simulation {
         Ok(())
     }
 
-    /// Adds the include/jump chain of the current file to `e`.
+    /// Adds the include/jump chain of the current file to `e`, after the
+    /// frames it already has (such as "while evaluating the variable used at").
     pub fn with_chain(&self, mut e: Diagnostic) -> Diagnostic {
-        if e.chain.is_empty() {
-            e.chain = self.script.chain();
-        }
+        e.chain.extend(self.script.chain());
         e
     }
 
     /// Substitutes, splits and executes one logical line.
     pub fn execute(&mut self, line: &SrcText) -> Result<()> {
+        if self.execute_depth >= MAX_COMMAND_NESTING {
+            return Err(
+                Diagnostic::at(line.whole_location(), "commands nested too deeply")
+                    .expected(format!(
+                        "at most {MAX_COMMAND_NESTING} levels of if commands inside each other"
+                    ))
+                    .hint("a variable probably expands to a command that uses itself"),
+            );
+        }
+        self.execute_depth += 1;
+        let result = self.execute_unnested(line);
+        self.execute_depth -= 1;
+        result
+    }
+
+    fn execute_unnested(&mut self, line: &SrcText) -> Result<()> {
         let segments = lexer::segments(line)?;
         let (text, changed) = substitute(line, &segments, self).map_err(|e| {
             e.hint_if_none("see docs/commands/variable.md for $x, ${name} and $(formula)")
@@ -175,8 +194,7 @@ impl Simulation {
         let args = Args::new(words, entry.usage);
         (entry.run)(self, &args).map_err(|e| {
             e.in_command(entry.name).hint_if_none(format!(
-                "usage: {}; see docs/commands/{}.md",
-                entry.usage,
+                "see docs/commands/{}.md",
                 entry.name.replace('/', "_")
             ))
         })
@@ -212,12 +230,16 @@ fn forget_finished_loop(frame: &mut crate::input::script::Frame, line: &SrcText)
     }
 }
 
+/// Deepest nesting of commands inside commands (`if` inside `if` ...).
+const MAX_COMMAND_NESTING: usize = 32;
+
 /// How a `jump SELF` appears in a diagnostic's chain.
 pub const JUMP_SELF: &str = "reached by jump SELF from";
 
 fn is_label_line(text: &str, label: &str) -> bool {
     let mut words = text.split_whitespace();
-    words.next() == Some("label") && words.next() == Some(label)
+    let unquote = |w: &str| w.trim_matches(|c| c == '"' || c == '\'').to_string();
+    words.next() == Some("label") && words.next().map(unquote).as_deref() == Some(label)
 }
 
 impl Resolver for Simulation {

@@ -5,7 +5,7 @@ use super::args::Args;
 use super::CommandEntry;
 use crate::input::boolean;
 use crate::input::diagnostics::{Diagnostic, Result};
-use crate::input::source::SourceFile;
+use crate::input::source::{decode_script, SourceFile};
 use crate::simulation::Simulation;
 use std::sync::Arc;
 
@@ -70,14 +70,18 @@ fn label(_: &mut Simulation, args: &Args) -> Result<()> {
 }
 
 /// Reads a script file named by argument `i`.
-pub fn read_script(args: &Args, i: usize) -> Result<Arc<SourceFile>> {
+pub fn read_script(sim: &mut Simulation, args: &Args, i: usize) -> Result<Arc<SourceFile>> {
     let path = args.str(i, "a file name")?;
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(SourceFile::new(path, &text)),
-        Err(err) => Err(args
-            .error_at(i, format!("cannot read '{path}': {err}"))
-            .hint("file names are relative to the directory talus was started in")),
+    let bytes = std::fs::read(path).map_err(|err| {
+        args.error_at(i, format!("cannot read '{path}': {err}"))
+            .hint("file names are relative to the directory talus was started in")
+    })?;
+    let (text, warnings) =
+        decode_script(&bytes).map_err(|e| args.error_at(i, format!("'{path}', {e}")))?;
+    for w in warnings {
+        sim.console.warning(&format!("{path}: {w}"));
     }
+    Ok(SourceFile::new(path, &text))
 }
 
 fn jump(sim: &mut Simulation, args: &Args) -> Result<()> {
@@ -110,14 +114,18 @@ fn jump(sim: &mut Simulation, args: &Args) -> Result<()> {
             },
         );
     } else {
-        let file = read_script(args, 0)?;
+        let file = read_script(sim, args, 0)?;
         let mut chain = sim.chain_from("reached by jump from", at);
         chain.truncate(16);
         sim.script.frames.pop();
         sim.script.push(file, chain);
     }
     if let Some(label) = args.text(1) {
-        sim.script.label_search = Some((label.to_string(), args.location(1)));
+        sim.script.label_search = Some(crate::input::script::LabelSearch {
+            label: label.to_string(),
+            at: args.location(1),
+            depth: sim.script.frames.len(),
+        });
     }
     Ok(())
 }
@@ -129,7 +137,7 @@ fn include(sim: &mut Simulation, args: &Args) -> Result<()> {
             .error_at(0, "include nested more than 64 files deep")
             .hint("a file probably includes itself"));
     }
-    let file = read_script(args, 0)?;
+    let file = read_script(sim, args, 0)?;
     let chain = sim.chain_from("included from", args.command_location());
     sim.script.push(file, chain);
     Ok(())

@@ -47,7 +47,14 @@ fn variable(sim: &mut Simulation, args: &Args) -> Result<()> {
         sim.vars.delete(name);
         return Ok(());
     }
-    let var = build(args, STYLES[style])?;
+    let var = if STYLES[style] == "string" {
+        // LAMMPS substitutes inside a string variable's text even when quoted.
+        single(args, "string")?;
+        let word = args.word(2, "a string")?;
+        Variable::String(sim.substitute_free(&word.src)?.text)
+    } else {
+        build(args, STYLES[style])?
+    };
     match sim.vars.define(name, var) {
         Ok(Defined::New | Defined::Replaced | Defined::Kept) => Ok(()),
         Err(old) => Err(args
@@ -85,10 +92,6 @@ fn build(args: &Args, style: &str) -> Result<Variable> {
             }
         }
         "loop" => loop_variable(args)?,
-        "string" => {
-            single(args, "string")?;
-            Variable::String(args.str(2, "a string")?.to_string())
-        }
         "equal" | "atom" => {
             single(args, "formula")?;
             let formula = args.word(2, "a formula")?.src.clone();

@@ -168,17 +168,23 @@ impl Parser {
             let at = self.offset();
             self.at += 1;
             let right = self.unary()?;
-            let (Val::Num(a), Val::Num(b)) = (&left, &right) else {
-                return Err(BoolError {
-                    offset: at,
-                    message: format!("'{op}' compares numbers only"),
-                });
+            // Numbers compare as numbers, words as strings (LAMMPS strcmp).
+            let order = match (&left, &right) {
+                (Val::Num(a), Val::Num(b)) => a.partial_cmp(b),
+                (Val::Word(a), Val::Word(b)) => Some(a.cmp(b)),
+                _ => {
+                    return Err(BoolError {
+                        offset: at,
+                        message: format!("'{op}' cannot compare a number with a word"),
+                    })
+                }
             };
-            let r = match op {
-                "<" => a < b,
-                "<=" => a <= b,
-                ">" => a > b,
-                _ => a >= b,
+            let r = match (op, order) {
+                (_, None) => false,
+                ("<", Some(o)) => o.is_lt(),
+                ("<=", Some(o)) => o.is_le(),
+                (">", Some(o)) => o.is_gt(),
+                (_, Some(o)) => o.is_ge(),
             };
             left = Val::Num(f64::from(u8::from(r)));
         }
@@ -255,7 +261,8 @@ mod tests {
 
     #[test]
     fn errors_have_offsets() {
-        assert_eq!(evaluate("a < b").unwrap_err().offset, 2);
+        assert_eq!(evaluate("a < 1").unwrap_err().offset, 2);
+        assert_eq!(evaluate("abc < abd"), Ok(true));
         assert_eq!(evaluate("1 = 1").unwrap_err().offset, 2);
         assert_eq!(evaluate("(1 < 2").unwrap_err().message, "missing ')'");
         assert!(evaluate("").is_err());

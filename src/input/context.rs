@@ -44,12 +44,26 @@ pub const THERMO_KEYWORDS: &[&str] = &[
 /// An [`EvalContext`] over a simulation.
 pub struct SimContext<'a> {
     sim: &'a mut Simulation,
+    /// The full diagnostic of a failed nested variable evaluation (the
+    /// expression language only carries its message).
+    pub nested_error: Option<crate::input::diagnostics::Diagnostic>,
 }
 
 impl<'a> SimContext<'a> {
     /// A context over `sim`.
     pub fn new(sim: &'a mut Simulation) -> Self {
-        Self { sim }
+        Self {
+            sim,
+            nested_error: None,
+        }
+    }
+
+    fn keep<T>(&mut self, r: crate::input::diagnostics::Result<T>) -> Result<T, String> {
+        r.map_err(|e| {
+            let message = e.message.clone();
+            self.nested_error = Some(e);
+            message
+        })
     }
 
     fn system(&self) -> &System {
@@ -123,13 +137,13 @@ impl EvalContext for SimContext<'_> {
                         "v_{name} is atom-style: one value per atom, not one number"
                     ));
                 }
-                evaluate::atom_values(self.sim, &formula)
-                    .map(Value::PerAtom)
-                    .map_err(|e| e.message)
+                let r = evaluate::atom_values(self.sim, &formula);
+                self.keep(r).map(Value::PerAtom)
             }
-            Some(_) => evaluate::variable_number(self.sim, name, here)
-                .map(Value::Scalar)
-                .map_err(|e| e.message),
+            Some(_) => {
+                let r = evaluate::variable_number(self.sim, name, here);
+                self.keep(r).map(Value::Scalar)
+            }
             None => {
                 let hint = super::suggest::did_you_mean(name, self.sim.vars.names())
                     .map(|h| format!(" ({h})"))

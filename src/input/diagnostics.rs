@@ -102,15 +102,23 @@ impl fmt::Display for Diagnostic {
         }
         writeln!(f, "{}", self.message)?;
         if let Some(loc) = &self.location {
+            let line = loc.file.line(loc.pos.line);
+            // Columns are bytes internally; show characters.
+            let chars_before = |byte: usize| {
+                line.get(..byte.min(line.len()))
+                    .map_or(byte, |s| s.chars().count())
+            };
+            let start = loc.pos.col.saturating_sub(1) as usize;
+            let col = chars_before(start) + 1;
+            let width = chars_before(start + loc.width.max(1) as usize)
+                .saturating_sub(col - 1)
+                .max(1);
             let number = loc.pos.line.to_string();
             let pad = " ".repeat(number.len());
-            writeln!(f, "{pad}--> {}", loc.short())?;
+            writeln!(f, "{pad}--> {}:{}:{col}", loc.file.name, loc.pos.line)?;
             writeln!(f, "{pad} |")?;
-            let text = loc.file.line(loc.pos.line).replace('\t', " ");
-            writeln!(f, "{number} | {text}")?;
-            let indent = " ".repeat(loc.pos.col.saturating_sub(1) as usize);
-            let carets = "^".repeat(loc.width.max(1) as usize);
-            writeln!(f, "{pad} | {indent}{carets}")?;
+            writeln!(f, "{number} | {}", line.replace('\t', " "))?;
+            writeln!(f, "{pad} | {}{}", " ".repeat(col - 1), "^".repeat(width))?;
         }
         if let Some(e) = &self.expected {
             writeln!(f, "  expected: {e}")?;
@@ -118,8 +126,18 @@ impl fmt::Display for Diagnostic {
         if let Some(h) = &self.hint {
             writeln!(f, "  hint: {h}")?;
         }
-        for frame in &self.chain {
-            writeln!(f, "  {} {}", frame.how, frame.at.short())?;
+        // A file that includes itself would repeat one frame many times.
+        let mut k = 0;
+        while k < self.chain.len() {
+            let frame = &self.chain[k];
+            let same = |c: &ChainFrame| c.how == frame.how && c.at.short() == frame.at.short();
+            let repeats = self.chain[k..].iter().take_while(|c| same(c)).count();
+            write!(f, "  {} {}", frame.how, frame.at.short())?;
+            if repeats > 1 {
+                write!(f, " ({repeats} times)")?;
+            }
+            writeln!(f)?;
+            k += repeats;
         }
         Ok(())
     }

@@ -10,8 +10,9 @@ use super::suggest::did_you_mean;
 use super::variables::Variable;
 use crate::simulation::Simulation;
 
-/// Deepest nesting of variables referring to variables.
-const MAX_DEPTH: usize = 64;
+/// Deepest nesting of variables referring to variables (each level may
+/// itself be a deep formula, so this stays well inside the stack).
+const MAX_DEPTH: usize = 24;
 
 fn expr_diagnostic(src: &SrcText, e: ExprError) -> Diagnostic {
     let end = (e.offset + e.len.max(1)).min(src.text.len().max(e.offset + 1));
@@ -44,18 +45,30 @@ fn evaluate_in(sim: &mut Simulation, formula: &SrcText, mode: Mode) -> Result<Va
     if sim.eval_depth >= MAX_DEPTH {
         return Err(Diagnostic::at(
             formula.whole_location(),
-            "variables refer to each other in a circle",
+            "variables refer to each other in a circle (or nest more than 24 deep)",
         )
         .hint("an equal-style variable must not use itself through v_ references"));
     }
     sim.eval_depth += 1;
-    let result = {
+    let (result, nested) = {
         let nlocal = sim.system.atoms.nlocal;
         let mut ctx = crate::input::context::SimContext::new(sim);
-        expr::evaluate(&parsed, &mut ctx, mode, nlocal)
+        let result = expr::evaluate(&parsed, &mut ctx, mode, nlocal);
+        (result, ctx.nested_error.take())
     };
     sim.eval_depth -= 1;
-    result.map_err(|e| expr_diagnostic(formula, e))
+    result.map_err(|e| {
+        // An error inside a variable this formula uses is reported where it
+        // happened, with the use in this formula as part of the chain.
+        let here = expr_diagnostic(formula, e.clone());
+        match nested {
+            Some(inner) => used_at(
+                inner,
+                &here.location.unwrap_or_else(|| formula.whole_location()),
+            ),
+            None => here,
+        }
+    })
 }
 
 /// Evaluates `formula`, which must give one number.
@@ -95,7 +108,18 @@ pub fn variable_number(sim: &mut Simulation, name: &str, at: Location) -> Result
         None => Err(undefined(sim, name, at)),
         Some(Variable::Equal(f)) => scalar(sim, &f).map_err(|e| used_at(e, &at)),
         Some(Variable::Internal(v)) => Ok(v),
-        Some(Variable::Format { source, .. }) => variable_number(sim, &source, at),
+        Some(Variable::Format { source, .. }) => match sim.vars.get(&source) {
+            Some(Variable::Equal(_) | Variable::Internal(_)) => variable_number(sim, &source, at),
+            Some(other) => Err(Diagnostic::at(
+                at,
+                format!(
+                    "format variable '{name}' formats '{source}', which is {}-style",
+                    other.style()
+                ),
+            )
+            .expected("an equal-style or internal-style variable")),
+            None => Err(undefined(sim, &source, at)),
+        },
         Some(Variable::Atom(_)) => Err(Diagnostic::at(
             at,
             format!("variable '{name}' is atom-style: it has one value per atom, not one number"),

@@ -72,6 +72,11 @@ fn segments_by(src: &SrcText, rule: Rule) -> Result<Vec<Segment>> {
             Rule::single_ref => out.push(Segment::Ref(VarRef::Named(inner_text()), range)),
             Rule::immediate_ref => out.push(Segment::Ref(VarRef::Immediate(inner_text()), range)),
             Rule::comment | Rule::EOI => {}
+            Rule::unterminated if mid_word(&src.text, range.start) => {
+                // LAMMPS: a quote inside a word (it's) only shields the rest
+                // of the line from comments and substitution.
+                out.push(Segment::Verbatim(range))
+            }
             Rule::unterminated => {
                 return Err(parse_error(src, range.start, "unterminated quote").hint(
                     "close the quote on the same line, continue the line with '&', or use \"\"\" for text over several lines",
@@ -94,6 +99,14 @@ fn segments_by(src: &SrcText, rule: Rule) -> Result<Vec<Segment>> {
         }
     }
     Ok(out)
+}
+
+/// Whether byte `at` of `text` follows a non-blank character.
+fn mid_word(text: &str, at: usize) -> bool {
+    text[..at]
+        .chars()
+        .next_back()
+        .is_some_and(|c| !c.is_whitespace())
 }
 
 /// A word of a command: its text (quotes removed) with origins.

@@ -15,13 +15,25 @@ pub struct Frame {
     pub chain: Vec<ChainFrame>,
 }
 
+/// A pending `jump FILE LABEL`.
+#[derive(Debug, Clone)]
+pub struct LabelSearch {
+    /// The label looked for.
+    pub label: String,
+    /// Where the jump names it.
+    pub at: Location,
+    /// Depth of the file searched (frames.len() when the jump ran): the
+    /// search fails when that file ends, it never continues in a parent.
+    pub depth: usize,
+}
+
 /// The interpreter's reading state.
 #[derive(Debug, Default)]
 pub struct Script {
     /// Open files, the innermost last.
     pub frames: Vec<Frame>,
-    /// A `jump FILE label` looking for `label`: (label, the jump command).
-    pub label_search: Option<(String, Location)>,
+    /// A `jump FILE label` looking for `label`.
+    pub label_search: Option<LabelSearch>,
     /// Set by an exhausted `next`: the next `jump` is skipped.
     pub jump_skip: bool,
 }

@@ -142,3 +142,72 @@ impl Location {
         format!("{}:{}:{}", self.file.name, self.pos.line, self.pos.col)
     }
 }
+
+/// Characters that look like ASCII but are not, and what LAMMPS-style
+/// scripts mean by them (text pasted from a PDF or a web page).
+const LOOK_ALIKES: &[(char, char)] = &[
+    ('\u{00a0}', ' '),
+    ('\u{2002}', ' '),
+    ('\u{2003}', ' '),
+    ('\u{2009}', ' '),
+    ('\u{200b}', ' '),
+    ('\u{2018}', '\''),
+    ('\u{2019}', '\''),
+    ('\u{201c}', '"'),
+    ('\u{201d}', '"'),
+    ('\u{2013}', '-'),
+    ('\u{2014}', '-'),
+    ('\u{2212}', '-'),
+];
+
+/// Script bytes as text: a UTF-8 byte-order mark is dropped and look-alike
+/// characters are replaced by their ASCII meaning (one warning per line
+/// affected). Bytes that are not UTF-8 are an error naming their line.
+pub fn decode_script(bytes: &[u8]) -> std::result::Result<(String, Vec<String>), String> {
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let good = &bytes[..e.valid_up_to()];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let col = good.len() - good.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+        format!("line {line}, column {col}: the file is not UTF-8 text (save it as ASCII or UTF-8)")
+    })?;
+    let mut warnings = Vec::new();
+    let mut out = String::with_capacity(text.len());
+    for (number, line) in text.split('\n').enumerate() {
+        if number > 0 {
+            out.push('\n');
+        }
+        let mut replaced = false;
+        for c in line.chars() {
+            match LOOK_ALIKES.iter().find(|(from, _)| *from == c) {
+                Some((_, to)) => {
+                    out.push(*to);
+                    replaced = true;
+                }
+                None => out.push(c),
+            }
+        }
+        if replaced {
+            warnings.push(format!(
+                "line {}: replaced non-ASCII look-alike characters (typographic quotes, dashes or spaces) by their ASCII meaning",
+                number + 1
+            ));
+        }
+    }
+    Ok((out, warnings))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decoding_scripts() {
+        let (text, warnings) =
+            decode_script(b"\xef\xbb\xbfprint \xe2\x80\x9chi\xe2\x80\x9d\nx").unwrap();
+        assert_eq!(text, "print \"hi\"\nx");
+        assert_eq!(warnings.len(), 1);
+        let err = decode_script(b"a\nprint \"caf\xe9\"").unwrap_err();
+        assert!(err.starts_with("line 2, column 11"), "{err}");
+    }
+}

@@ -44,6 +44,13 @@ pub fn substitute(
                     VarRef::Named(name) => {
                         resolver.variable_text(name, src.location(range.clone()))?
                     }
+                    VarRef::Immediate(body) if body.trim().is_empty() => {
+                        return Err(crate::input::diagnostics::Diagnostic::at(
+                            src.location(range.clone()),
+                            "empty $() expression",
+                        )
+                        .expected("a formula inside $(...)"))
+                    }
                     VarRef::Immediate(body) => {
                         let (expr, format) = split_format(body);
                         let start = range.start + 2;

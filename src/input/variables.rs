@@ -106,20 +106,22 @@ impl Variables {
         self.map.keys().map(String::as_str)
     }
 
-    /// Defines `name` following LAMMPS's redefinition rules. Fails with the
-    /// existing style when the style would change.
+    /// Defines `name` following LAMMPS's redefinition rules: an existing
+    /// index, loop or format variable keeps its value whatever the new style
+    /// (so `-var` wins); a redefinable one is replaced by the same style and
+    /// fails with its style when the style would change.
     pub fn define(&mut self, name: &str, var: Variable) -> Result<Defined, &'static str> {
         match self.map.get(name) {
             None => {
                 self.map.insert(name.to_string(), var);
                 Ok(Defined::New)
             }
+            Some(old) if !old.redefinable() => Ok(Defined::Kept),
             Some(old) if old.style() != var.style() => Err(old.style()),
-            Some(old) if old.redefinable() => {
+            Some(_) => {
                 self.map.insert(name.to_string(), var);
                 Ok(Defined::Replaced)
             }
-            Some(_) => Ok(Defined::Kept),
         }
     }
 
@@ -142,10 +144,13 @@ impl Variables {
                 *current += 1;
                 *current >= values.len()
             }
-            Variable::Loop { last, current, .. } => {
-                *current += 1;
-                *current > *last
-            }
+            Variable::Loop { last, current, .. } => match current.checked_add(1) {
+                Some(next) => {
+                    *current = next;
+                    next > *last
+                }
+                None => true,
+            },
             other => return Err(Some(other.style())),
         };
         if exhausted {
@@ -196,6 +201,11 @@ mod tests {
         );
         assert_eq!(vars.plain_text("s").as_deref(), Some("y"));
         assert_eq!(vars.define("s", index(&["z"])), Err("string"));
+        // An index variable is kept even when redefined with another style.
+        assert_eq!(
+            vars.define("a", Variable::String("q".into())),
+            Ok(Defined::Kept)
+        );
     }
 
     #[test]
@@ -215,6 +225,20 @@ mod tests {
         assert_eq!(vars.plain_text("i").as_deref(), Some("10"));
         assert_eq!(vars.advance("i"), Ok(true));
         assert!(vars.get("i").is_none());
+        vars.define(
+            "big",
+            Variable::Loop {
+                last: i64::MAX,
+                current: i64::MAX,
+                pad: false,
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            vars.advance("big"),
+            Ok(true),
+            "the last i64 exhausts the loop, no overflow"
+        );
     }
 
     #[test]

@@ -1,0 +1,1 @@
+jump SELF nolabel
