@@ -9,11 +9,15 @@
 // path of script handling, never through particle loops.
 #![allow(clippy::result_large_err)]
 
+pub mod analysis;
 pub mod cli;
+pub mod comm;
 pub mod commands;
 pub mod input;
 pub mod neighbor;
 pub mod output;
+pub mod run;
 pub mod simulation;
 pub mod sph;
+pub mod styles;
 pub mod system;

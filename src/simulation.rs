@@ -11,6 +11,7 @@ use crate::input::substitute::{substitute, Resolver};
 use crate::input::variables::Variables;
 use crate::input::{evaluate, suggest};
 use crate::output::console::Console;
+use crate::run::Engine;
 use crate::system::System;
 use std::sync::Arc;
 use std::time::Instant;
@@ -45,6 +46,8 @@ pub struct Simulation {
     pub eval_depth: usize,
     /// The particles, their box and their clock.
     pub system: System,
+    /// Pair style, fixes, neighbour lists and settings of runs.
+    pub engine: Engine,
     /// Commands executed so far.
     pub commands_executed: u64,
     /// Nesting of commands executed by commands (`if`).
@@ -65,6 +68,7 @@ impl Simulation {
             started: Instant::now(),
             eval_depth: 0,
             system: System::default(),
+            engine: Engine::default(),
             commands_executed: 0,
             execute_depth: 0,
             rngs: FormulaRngs::new(0),
@@ -74,6 +78,7 @@ impl Simulation {
     /// Resets everything but the variables and the output settings (`clear`).
     pub fn clear(&mut self) {
         self.system = System::default();
+        self.engine = Engine::default();
     }
 
     /// Reads and executes `file` to its end (or until `quit`).

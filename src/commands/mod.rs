@@ -11,6 +11,7 @@ pub mod output;
 pub mod park;
 pub mod region;
 pub mod registry;
+pub mod run_setup;
 pub mod set;
 pub mod setup;
 pub mod variable;

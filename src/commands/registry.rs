@@ -1,7 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, region, set, setup, variable, velocity, CommandEntry,
+    box_atoms, flow, group, lattice, output, region, run_setup, set, setup, variable, velocity,
+    CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -16,6 +17,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     setup::DIMENSION,
     box_atoms::DISPLACE_ATOMS,
     output::ECHO,
+    run_setup::FIX,
     group::GROUP,
     flow::IF,
     flow::INCLUDE,
@@ -24,11 +26,19 @@ pub const COMMANDS: &[CommandEntry] = &[
     lattice::LATTICE,
     output::LOG,
     box_atoms::MASS,
+    run_setup::NEIGH_MODIFY,
+    run_setup::NEIGHBOR,
     flow::NEXT,
+    run_setup::PAIR_COEFF,
+    run_setup::PAIR_STYLE,
     output::PRINT,
     flow::QUIT,
     region::REGION,
+    run_setup::RUN,
     set::SET,
+    run_setup::THERMO,
+    run_setup::TIMESTEP,
+    run_setup::UNFIX,
     setup::UNITS,
     variable::VARIABLE,
     velocity::VELOCITY,

@@ -133,6 +133,14 @@ impl Atoms {
         self.wall_vel.push(zero);
     }
 
+    /// Appends an entry with default values after every other (a halo entry
+    /// unless the caller raises `nlocal`), for a communicator to fill from a
+    /// buffer; returns its index.
+    pub fn push_blank(&mut self) -> usize {
+        self.push_raw(0, 1, 1, Vector3::zeros(), 1.0, 1.0);
+        self.len() - 1
+    }
+
     /// Appends a halo copy of atom `src` shifted by `shift`; returns its index.
     pub fn push_halo_copy(&mut self, src: usize, shift: Vector3<f64>) -> usize {
         let i = self.len();

@@ -1,0 +1,116 @@
+//! When a flow stops: the first frame after which the largest particle
+//! speed stays below a threshold (docs/analysis.md, "Stop time").
+
+use nalgebra::Vector3;
+
+/// Fraction of sqrt(g dx) used as the default stop speed.
+pub const STOP_FRACTION: f64 = 0.01;
+
+/// Default stop speed `STOP_FRACTION * sqrt(g dx)`: a particle at that
+/// speed needs `100 sqrt(dx / g)` to move one spacing dx (about 3 s for
+/// dx = 1 cm).
+pub fn default_stop_speed(dx: f64, g: f64) -> f64 {
+    STOP_FRACTION * (g * dx).sqrt()
+}
+
+/// Largest |v| of a set of velocities (0 for none).
+pub fn max_speed(v: &[Vector3<f64>]) -> f64 {
+    v.iter().map(|vi| vi.norm()).fold(0.0, f64::max)
+}
+
+/// The frame at which the flow stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stop {
+    /// Index of the frame.
+    pub frame: usize,
+    /// Time of that frame.
+    pub time: f64,
+}
+
+/// First frame `k` such that `speeds[j] < threshold` for every `j >= k`,
+/// or `None` if the last frame is still at or above the threshold.
+/// `speeds[k]` is the largest speed of frame `k` (see [`max_speed`]).
+pub fn stop_time(times: &[f64], speeds: &[f64], threshold: f64) -> Result<Option<Stop>, String> {
+    if times.len() != speeds.len() {
+        return Err(format!("{} times for {} speeds", times.len(), speeds.len()));
+    }
+    if !(threshold.is_finite() && threshold > 0.0) {
+        return Err(format!(
+            "stop speed must be positive and finite, got {threshold}"
+        ));
+    }
+    if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] < w[0]) {
+        return Err("frame times must be finite and non-decreasing".to_string());
+    }
+    // A NaN speed is not below the threshold, so it counts as moving.
+    let quiet = |s: &f64| *s < threshold;
+    let moving = speeds.iter().rposition(|s| !quiet(s));
+    let frame = match moving {
+        Some(k) if k + 1 == speeds.len() => return Ok(None),
+        Some(k) => k + 1,
+        None if speeds.is_empty() => return Ok(None),
+        None => 0,
+    };
+    Ok(Some(Stop {
+        frame,
+        time: times[frame],
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stop_is_the_first_frame_of_the_final_quiet_run() {
+        let times = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6];
+        // Quiet at frame 2, moving again at frame 3 (a late avalanche),
+        // quiet from frame 4 on.
+        let speeds = [1.0, 0.5, 0.001, 0.2, 0.004, 0.002, 0.0];
+        let stop = stop_time(&times, &speeds, 0.005).expect("valid");
+        assert_eq!(
+            stop,
+            Some(Stop {
+                frame: 4,
+                time: 0.4
+            })
+        );
+        // A lower threshold: frame 4 (0.004) now counts as moving.
+        assert_eq!(
+            stop_time(&times, &speeds, 0.003).expect("valid"),
+            Some(Stop {
+                frame: 5,
+                time: 0.5
+            })
+        );
+        // Still moving at the end: no stop time.
+        let late = [1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.1];
+        assert_eq!(stop_time(&times, &late, 0.005).expect("valid"), None);
+        // Never moved above the threshold: stopped from the first frame.
+        assert_eq!(
+            stop_time(&times, &speeds, 2.0).expect("valid"),
+            Some(Stop {
+                frame: 0,
+                time: 0.0
+            })
+        );
+        assert_eq!(stop_time(&[], &[], 1.0).expect("valid"), None);
+    }
+
+    #[test]
+    fn speeds_defaults_and_errors() {
+        let v = [Vector3::new(3.0, 4.0, 0.0), Vector3::new(0.0, 0.0, -6.0)];
+        assert_eq!(max_speed(&v), 6.0);
+        assert_eq!(max_speed(&[]), 0.0);
+        // 0.01 sqrt(9.81 * 0.01) = 0.01 * 0.31320919...
+        assert!((default_stop_speed(0.01, 9.81) - 0.003_132_091_952_673_165).abs() < 1e-17);
+        assert!(stop_time(&[0.0], &[], 1.0).is_err());
+        assert!(stop_time(&[0.0], &[1.0], 0.0).is_err());
+        assert!(stop_time(&[1.0, 0.0], &[1.0, 1.0], 1.0).is_err());
+        // A NaN speed counts as moving.
+        assert_eq!(
+            stop_time(&[0.0, 1.0], &[0.0, f64::NAN], 1.0).expect("valid"),
+            None
+        );
+    }
+}

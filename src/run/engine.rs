@@ -1,0 +1,685 @@
+//! The run state and the velocity-Verlet step (LAMMPS `Verlet::setup` and
+//! `Verlet::run`), in the order of `docs/architecture.md`, "The step":
+//!
+//! 1. `initial_integrate` (half kick, drift, velocity estimate: the
+//!    integrator fix), `post_integrate` (prescribed wall motion);
+//!    every local atom is checked (finite, inside fixed faces);
+//! 2. rebuild decision: a candidate step of `neigh_modify every/delay` on
+//!    which some atom on some rank moved more than skin/2 (logical-or
+//!    reduction), or every candidate with `check no`; a rebuild wraps and
+//!    migrates atoms (`exchange`), shrink-wraps the box, sorts atoms
+//!    spatially now and then, rebuilds the halos (`borders`) and the
+//!    neighbour lists; otherwise `forward(x, v, vest)`;
+//! 3. `pre_force` fixes, then a forward of the fields they changed;
+//! 4. forces cleared, pair passes with a `forward` after each;
+//! 5. `post_force` fixes (gravity, setforce, enforce2d);
+//! 6. `final_integrate` (second half kick); time += dt; `end_of_step`;
+//!    atoms checked (finite velocity and density); new dt = global minimum
+//!    of the fixes' limits (unchanged when no fix limits it); thermo; stop
+//!    requests.
+
+use super::fix::{Fix, FixContext, Hooks};
+use super::pair::{Pair, PairContext};
+use super::thermo::{self, ThermoValues};
+use super::threads::ensure_global_pool;
+use super::{RunError, WallTable};
+use crate::comm::{Comm, Fields, ReduceOp, SerialComm};
+use crate::neighbor::{NeighborList, RebuildPolicy, SpatialSort};
+use crate::output::console::Console;
+use crate::system::atoms::Atoms;
+use crate::system::domain::{Boundary, Domain};
+use crate::system::lattice::Units;
+use crate::system::System;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Steps between two spatial sorts of the local atoms (LAMMPS
+/// `atom_modify sort` default); a sort happens at the first rebuild after
+/// that many steps, and at the start of every run.
+pub const SORT_EVERY: u64 = 1000;
+
+/// `neighbor` and `neigh_modify` settings.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NeighborSettings {
+    /// Skin distance; `None` uses the LAMMPS default of the unit system.
+    pub skin: Option<f64>,
+    /// `every`, `delay`, `check`, `once`.
+    pub policy: RebuildPolicy,
+    /// `neigh_modify binsize` (`None`: half the list radius).
+    pub bin_size: Option<f64>,
+}
+
+/// LAMMPS's default skin for each unit system (`neighbor` command).
+pub fn default_skin(units: Units) -> f64 {
+    match units {
+        Units::Lj => 0.3,
+        Units::Real | Units::Metal | Units::Electron => 2.0,
+        Units::Si => 0.001,
+        Units::Cgs => 0.1,
+        Units::Micro | Units::Nano => 0.1,
+    }
+}
+
+/// What the `run` command asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Steps to take (already resolved from `upto`).
+    pub steps: u64,
+    /// `pre no` (and a valid previous set-up): skip the set-up.
+    pub skip_setup: bool,
+    /// `post yes`: print the timing summary.
+    pub post: bool,
+    /// Worker threads from `-nt` (0: all cores).
+    pub threads: usize,
+    /// `start`/`stop` of the run (for fixes that ramp values over a run).
+    pub bounds: Option<(u64, u64)>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            steps: 0,
+            skip_setup: false,
+            post: true,
+            threads: 0,
+            bounds: None,
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock seconds of the step loop.
+    pub loop_seconds: f64,
+    /// Atoms at the end (all ranks).
+    pub atoms: u64,
+    /// Neighbour-list builds during the loop.
+    pub rebuilds: u64,
+    /// Why the run stopped early, if a fix asked it to.
+    pub stopped: Option<String>,
+}
+
+/// Everything a run needs besides the particles: the styles, the
+/// communicator, neighbour lists and settings.
+pub struct Engine {
+    /// The pair style.
+    pub pair: Option<Box<dyn Pair>>,
+    /// Fixes in the order they were defined.
+    pub fixes: Vec<Box<dyn Fix>>,
+    /// The communicator.
+    pub comm: Box<dyn Comm>,
+    /// `neighbor`/`neigh_modify`.
+    pub neighbor: NeighborSettings,
+    /// `thermo N` (0: only the first and last step of a run).
+    pub thermo_every: u64,
+    /// Wall surfaces registered by the fixes of the current run.
+    pub walls: WallTable,
+    /// `start`/`stop` of the current run.
+    pub run_bounds: Option<(u64, u64)>,
+    list: NeighborList,
+    sorter: SpatialSort,
+    steps_since_build: u64,
+    last_sort: Option<u64>,
+    rebuilds: u64,
+    skin: f64,
+    setup_valid: bool,
+}
+
+impl Default for Engine {
+    fn default() -> Self {
+        Engine {
+            pair: None,
+            fixes: Vec::new(),
+            comm: Box::new(SerialComm::new()),
+            neighbor: NeighborSettings::default(),
+            thermo_every: 0,
+            walls: WallTable::default(),
+            run_bounds: None,
+            list: NeighborList::new(),
+            sorter: SpatialSort::new(),
+            steps_since_build: 0,
+            last_sort: None,
+            rebuilds: 0,
+            skin: 0.0,
+            setup_valid: false,
+        }
+    }
+}
+
+/// Calls `call` on every fix that has `hook`, in order.
+fn each_fix(
+    fixes: &mut [Box<dyn Fix>],
+    hook: Hooks,
+    system: &mut System,
+    pair: Option<&dyn Pair>,
+    walls: &mut WallTable,
+    comm: &dyn Comm,
+    call: impl Fn(&mut dyn Fix, &mut FixContext),
+) {
+    for fix in fixes.iter_mut() {
+        if hook == Hooks::NONE || fix.hooks().contains(hook) {
+            let mut ctx = FixContext {
+                system,
+                pair,
+                walls,
+                comm,
+            };
+            call(fix.as_mut(), &mut ctx);
+        }
+    }
+}
+
+impl Engine {
+    /// Marks the set-up stale (a style or setting changed): the next run
+    /// sets up even with `pre no`.
+    pub fn invalidate(&mut self) {
+        self.setup_valid = false;
+    }
+
+    /// Whether the last set-up is still valid for `run ... pre no`.
+    pub fn setup_is_valid(&self) -> bool {
+        self.setup_valid
+    }
+
+    /// The neighbour list of the last build.
+    pub fn neighbor_list(&self) -> &NeighborList {
+        &self.list
+    }
+
+    /// Neighbour-list builds since the engine was created.
+    pub fn rebuild_count(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// The skin in use (after the set-up of a run).
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// The fix with ID `id`.
+    pub fn fix(&self, id: &str) -> Option<&dyn Fix> {
+        self.fixes.iter().find(|f| f.id() == id).map(|f| f.as_ref())
+    }
+
+    /// Runs `opts.steps` steps, printing thermo lines to `console`.
+    ///
+    /// The whole run executes on a worker thread of the current rayon pool
+    /// (the global one, built from `-nt` at the first run), so that the many
+    /// short parallel loops of a step are split among workers without a
+    /// round trip from an outside thread each time.
+    pub fn run(
+        &mut self,
+        system: &mut System,
+        console: &mut Console,
+        opts: &RunOptions,
+    ) -> Result<RunSummary, RunError> {
+        ensure_global_pool(opts.threads);
+        rayon::scope(|_| self.run_in_pool(system, console, opts))
+    }
+
+    fn run_in_pool(
+        &mut self,
+        system: &mut System,
+        console: &mut Console,
+        opts: &RunOptions,
+    ) -> Result<RunSummary, RunError> {
+        self.run_bounds = opts.bounds;
+        if !(opts.skip_setup && self.setup_valid) {
+            self.setup(system)?;
+        }
+        let every = self.thermo_every;
+        console.line(&thermo::header());
+        let first = self.thermo_values(system);
+        console.line(&thermo::line(&first));
+        let rebuilds_before = self.rebuilds;
+        let started = Instant::now();
+        let mut taken = 0;
+        let mut stopped = None;
+        while taken < opts.steps {
+            if let Err(e) = self.step(system) {
+                self.setup_valid = false;
+                return Err(e);
+            }
+            taken += 1;
+            stopped = self.stop_request(system);
+            let last = taken == opts.steps || stopped.is_some();
+            if last || (every > 0 && system.step.is_multiple_of(every)) {
+                let v = self.thermo_values(system);
+                console.line(&thermo::line(&v));
+            }
+            if stopped.is_some() {
+                break;
+            }
+        }
+        let loop_seconds = started.elapsed().as_secs_f64();
+        let atoms = self.comm.allreduce_sum(system.atoms.nlocal as f64) as u64;
+        if let Some(why) = &stopped {
+            console.line(&format!("Run stopped at step {}: {why}", system.step));
+        }
+        if opts.post {
+            console.line(&format!(
+                "Loop time of {} on {} procs for {taken} steps with {atoms} atoms",
+                thermo::format_g(loop_seconds, 6),
+                self.comm.size()
+            ));
+            console.line("");
+        }
+        Ok(RunSummary {
+            steps: taken,
+            loop_seconds,
+            atoms,
+            rebuilds: self.rebuilds - rebuilds_before,
+            stopped,
+        })
+    }
+
+    fn thermo_values(&self, system: &System) -> ThermoValues {
+        thermo::values(
+            &system.atoms,
+            self.comm.as_ref(),
+            system.step,
+            system.time,
+            system.dt,
+        )
+    }
+
+    /// The set-up of a run: fixes and pair checked, atoms wrapped and
+    /// migrated, halos and neighbour lists built, the first forces and the
+    /// first time step computed.
+    pub fn setup(&mut self, system: &mut System) -> Result<(), RunError> {
+        self.setup_valid = false;
+        let Some(domain) = system.domain.as_ref() else {
+            return Err(RunError::Setup(
+                "run needs a simulation box: use create_box (or read a data file) first".into(),
+            ));
+        };
+        self.comm.setup(domain).map_err(|error| RunError::Comm {
+            step: system.step,
+            error,
+        })?;
+        self.walls.clear();
+        // Wall surfaces are registered anew by the fixes of this run.
+        system.atoms.wall.iter_mut().for_each(|w| *w = 0);
+        each_fix_result(
+            &mut self.fixes,
+            system,
+            self.pair.as_deref(),
+            &mut self.walls,
+            self.comm.as_ref(),
+        )?;
+        if let Some(pair) = self.pair.as_mut() {
+            pair.init(system, &self.walls)?;
+        }
+        self.skin = self
+            .neighbor
+            .skin
+            .unwrap_or_else(|| default_skin(system.units));
+        self.list.set_bin_size(self.neighbor.bin_size);
+        self.last_sort = None;
+        self.reneighbor(system)?;
+        let fields = self
+            .fixes
+            .iter()
+            .fold(Fields::NONE, |acc, f| acc | f.forward_fields());
+        each_fix(
+            &mut self.fixes,
+            Hooks::NONE,
+            system,
+            self.pair.as_deref(),
+            &mut self.walls,
+            self.comm.as_ref(),
+            |f, ctx| f.setup_pre_force(ctx),
+        );
+        self.comm.forward(&mut system.atoms, fields);
+        self.compute_forces(system)?;
+        each_fix(
+            &mut self.fixes,
+            Hooks::NONE,
+            system,
+            self.pair.as_deref(),
+            &mut self.walls,
+            self.comm.as_ref(),
+            |f, ctx| f.setup_post_force(ctx),
+        );
+        check_atoms(&system.atoms, system.domain.as_ref(), system.step, true)?;
+        self.update_dt(system)?;
+        self.setup_valid = true;
+        Ok(())
+    }
+
+    /// Wraps and migrates atoms, shrink-wraps the box, sorts (now and then),
+    /// builds halos and neighbour lists.
+    fn reneighbor(&mut self, system: &mut System) -> Result<(), RunError> {
+        let step = system.step;
+        let atoms = &mut system.atoms;
+        atoms.truncate_halo();
+        let Some(domain) = system.domain.as_mut() else {
+            return Err(RunError::Setup("no simulation box".into()));
+        };
+        shrink_wrap(domain, atoms, self.comm.as_ref()).map_err(|m| RunError::Unstable {
+            step,
+            tag: 0,
+            cause: m,
+        })?;
+        self.comm
+            .exchange(atoms, domain)
+            .map_err(|error| RunError::Comm { step, error })?;
+        let Some(pair) = self.pair.as_deref() else {
+            return Ok(());
+        };
+        let cutoff = pair.cutoff();
+        let radius = cutoff + self.skin;
+        let sort_due = self.last_sort.is_none_or(|s| step >= s + SORT_EVERY);
+        if sort_due && atoms.nlocal > 1 {
+            let perm = self
+                .sorter
+                .compute(&atoms.x, &atoms.tag, atoms.nlocal, 0.5 * radius)
+                .map_err(|error| RunError::Neighbor { step, error })?
+                .to_vec();
+            atoms.permute_local(&perm);
+            self.last_sort = Some(step);
+        }
+        self.comm
+            .borders(atoms, domain, radius)
+            .map_err(|error| RunError::Comm { step, error })?;
+        self.list
+            .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin)
+            .map_err(|error| RunError::Neighbor { step, error })?;
+        self.steps_since_build = 0;
+        self.rebuilds += 1;
+        Ok(())
+    }
+
+    /// Clears forces and runs the pair passes, forwarding between them.
+    fn compute_forces(&mut self, system: &mut System) -> Result<(), RunError> {
+        system
+            .atoms
+            .f
+            .par_iter_mut()
+            .for_each(|f| *f = nalgebra::Vector3::zeros());
+        let Some(pair) = self.pair.as_deref() else {
+            return Ok(());
+        };
+        for k in 0..pair.passes() {
+            let mut ctx = PairContext {
+                atoms: &mut system.atoms,
+                neighbors: &self.list,
+                regions: &system.regions,
+                walls: &self.walls,
+                dimension: system.dimension,
+                step: system.step,
+            };
+            pair.compute(k, &mut ctx)?;
+            self.comm.forward(&mut system.atoms, pair.forward_after(k));
+        }
+        Ok(())
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(&mut self, system: &mut System) -> Result<(), RunError> {
+        let next = system.step + 1;
+        let pair = self.pair.as_deref();
+        let comm = self.comm.as_ref();
+        each_fix(
+            &mut self.fixes,
+            Hooks::INITIAL_INTEGRATE,
+            system,
+            pair,
+            &mut self.walls,
+            comm,
+            |f, c| f.initial_integrate(c),
+        );
+        each_fix(
+            &mut self.fixes,
+            Hooks::POST_INTEGRATE,
+            system,
+            pair,
+            &mut self.walls,
+            comm,
+            |f, c| f.post_integrate(c),
+        );
+        check_atoms(&system.atoms, system.domain.as_ref(), next, false)?;
+
+        self.steps_since_build += 1;
+        let rebuild = pair.is_some() && {
+            let list = &self.list;
+            let x = &system.atoms.x[..system.atoms.nlocal];
+            let half = 0.5 * self.skin;
+            self.neighbor
+                .policy
+                .should_rebuild(self.steps_since_build, || {
+                    comm.allreduce_or(list.max_displacement_sq(x) > half * half)
+                })
+        };
+        if rebuild {
+            self.reneighbor(system).map_err(|e| at_step(e, next))?;
+        } else {
+            self.comm
+                .forward(&mut system.atoms, Fields::X | Fields::V | Fields::VEST);
+        }
+
+        let pair = self.pair.as_deref();
+        let comm = self.comm.as_ref();
+        each_fix(
+            &mut self.fixes,
+            Hooks::PRE_FORCE,
+            system,
+            pair,
+            &mut self.walls,
+            comm,
+            |f, c| f.pre_force(c),
+        );
+        let fields = self
+            .fixes
+            .iter()
+            .fold(Fields::NONE, |acc, f| acc | f.forward_fields());
+        self.comm.forward(&mut system.atoms, fields);
+        self.compute_forces(system).map_err(|e| at_step(e, next))?;
+
+        let pair = self.pair.as_deref();
+        let comm = self.comm.as_ref();
+        each_fix(
+            &mut self.fixes,
+            Hooks::POST_FORCE,
+            system,
+            pair,
+            &mut self.walls,
+            comm,
+            |f, c| f.post_force(c),
+        );
+        each_fix(
+            &mut self.fixes,
+            Hooks::FINAL_INTEGRATE,
+            system,
+            pair,
+            &mut self.walls,
+            comm,
+            |f, c| f.final_integrate(c),
+        );
+        system.time += system.dt;
+        system.step = next;
+        each_fix(
+            &mut self.fixes,
+            Hooks::END_OF_STEP,
+            system,
+            pair,
+            &mut self.walls,
+            comm,
+            |f, c| f.end_of_step(c),
+        );
+        check_atoms(&system.atoms, system.domain.as_ref(), next, true)?;
+        self.update_dt(system)
+    }
+
+    /// The new time step: the global minimum of the fixes' limits.
+    fn update_dt(&mut self, system: &mut System) -> Result<(), RunError> {
+        let mut limit = f64::INFINITY;
+        let mut any = false;
+        for fix in &self.fixes {
+            let ctx = FixContext {
+                system,
+                pair: self.pair.as_deref(),
+                walls: &mut self.walls,
+                comm: self.comm.as_ref(),
+            };
+            if let Some(dt) = fix.dt_limit(&ctx) {
+                any = true;
+                limit = limit.min(dt);
+            }
+        }
+        if !any {
+            return Ok(());
+        }
+        let dt = self.comm.allreduce(limit, ReduceOp::Min);
+        if dt.is_finite() {
+            if dt <= 0.0 {
+                return Err(RunError::Unstable {
+                    step: system.step,
+                    tag: 0,
+                    cause: format!("got a time step of {dt} from the time-step limits"),
+                });
+            }
+            system.dt = dt;
+        }
+        Ok(())
+    }
+
+    fn stop_request(&mut self, system: &mut System) -> Option<String> {
+        let mut why = None;
+        for fix in &self.fixes {
+            let ctx = FixContext {
+                system,
+                pair: self.pair.as_deref(),
+                walls: &mut self.walls,
+                comm: self.comm.as_ref(),
+            };
+            if let Some(w) = fix.stop_request(&ctx) {
+                why.get_or_insert(format!("fix {} ({}): {w}", fix.id(), fix.style()));
+            }
+        }
+        let any = self.comm.allreduce_or(why.is_some());
+        if any && why.is_none() {
+            why = Some("a fix on another rank asked to stop".into());
+        }
+        why
+    }
+}
+
+/// `Fix::init` of every fix, in order, stopping at the first error.
+fn each_fix_result(
+    fixes: &mut [Box<dyn Fix>],
+    system: &mut System,
+    pair: Option<&dyn Pair>,
+    walls: &mut WallTable,
+    comm: &dyn Comm,
+) -> Result<(), RunError> {
+    for fix in fixes.iter_mut() {
+        let mut ctx = FixContext {
+            system,
+            pair,
+            walls,
+            comm,
+        };
+        fix.init(&mut ctx)?;
+    }
+    Ok(())
+}
+
+/// Sets the step of errors raised while reneighbouring during a step.
+fn at_step(e: RunError, step: u64) -> RunError {
+    match e {
+        RunError::Comm { error, .. } => RunError::Comm { step, error },
+        RunError::Neighbor { error, .. } => RunError::Neighbor { step, error },
+        RunError::Unstable { tag, cause, .. } => RunError::Unstable { step, tag, cause },
+        other => other,
+    }
+}
+
+/// Shrink-wraps the shrink faces of `domain` around the local atoms (global
+/// extent by reduction).
+fn shrink_wrap(domain: &mut Domain, atoms: &Atoms, comm: &dyn Comm) -> Result<(), String> {
+    let shrinks = (0..3).any(|d| domain.boundary(d).iter().any(|b| b.is_shrink()));
+    if !shrinks {
+        return Ok(());
+    }
+    let n = atoms.nlocal;
+    let mut ext = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+    ];
+    for x in &atoms.x[..n] {
+        for d in 0..3 {
+            ext[d] = ext[d].min(x[d]);
+            ext[3 + d] = ext[3 + d].min(-x[d]);
+        }
+    }
+    comm.allreduce_slice(&mut ext, ReduceOp::Min);
+    if ext[0].is_infinite() {
+        return Ok(());
+    }
+    let lo = nalgebra::Vector3::new(ext[0], ext[1], ext[2]);
+    let hi = nalgebra::Vector3::new(-ext[3], -ext[4], -ext[5]);
+    domain.shrink_wrap_to_extent(&lo, &hi)
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// Checks every local atom: finite position and velocity (and density when
+/// `density`), inside the fixed faces of the box. The error names the atom
+/// with the smallest tag among those affected (deterministic).
+pub fn check_atoms(
+    atoms: &Atoms,
+    domain: Option<&Domain>,
+    step: u64,
+    density: bool,
+) -> Result<(), RunError> {
+    let cause = |i: usize| -> Option<String> {
+        let x = atoms.x[i];
+        let fmt_x = || format!("({}, {}, {})", x.x, x.y, x.z);
+        if !x.iter().all(|c| c.is_finite()) {
+            return Some(format!("has a non-finite position {}", fmt_x()));
+        }
+        let v = atoms.v[i];
+        if !v.iter().all(|c| c.is_finite()) {
+            return Some(format!(
+                "has a non-finite velocity ({}, {}, {})",
+                v.x, v.y, v.z
+            ));
+        }
+        if density && !atoms.rho[i].is_finite() {
+            return Some(format!("has a non-finite density {}", atoms.rho[i]));
+        }
+        let domain = domain?;
+        let (lo, hi) = (domain.lo(), domain.hi());
+        for d in 0..3 {
+            let [b_lo, b_hi] = domain.boundary(d);
+            if (b_lo == Boundary::Fixed && x[d] < lo[d])
+                || (b_hi == Boundary::Fixed && x[d] >= hi[d])
+            {
+                return Some(format!(
+                    "left the box through the fixed {} boundary [{}, {}]: position {}",
+                    AXES[d],
+                    lo[d],
+                    hi[d],
+                    fmt_x()
+                ));
+            }
+        }
+        None
+    };
+    let bad = (0..atoms.nlocal)
+        .into_par_iter()
+        .filter_map(|i| cause(i).map(|c| (atoms.tag[i], c)))
+        .min_by_key(|(tag, _)| *tag);
+    match bad {
+        None => Ok(()),
+        Some((tag, cause)) => Err(RunError::Unstable { step, tag, cause }),
+    }
+}

@@ -1,0 +1,132 @@
+//! The fix hook (LAMMPS `fix.h`): a fix declares which points of the step
+//! it acts at, and the loop calls it there, fixes in the order they were
+//! defined.
+
+use super::{Pair, RunError, WallTable};
+use crate::comm::{Comm, Fields};
+use crate::system::System;
+use std::ops::BitOr;
+
+/// Points of the step a fix acts at (a small bitset).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Hooks(u32);
+
+impl Hooks {
+    /// None.
+    pub const NONE: Hooks = Hooks(0);
+    /// First half kick and drift.
+    pub const INITIAL_INTEGRATE: Hooks = Hooks(1 << 0);
+    /// After the drift (prescribed motion of walls).
+    pub const POST_INTEGRATE: Hooks = Hooks(1 << 1);
+    /// After neighbour lists and halos are current, before the pair passes.
+    pub const PRE_FORCE: Hooks = Hooks(1 << 2);
+    /// After the pair passes (body forces, force constraints).
+    pub const POST_FORCE: Hooks = Hooks(1 << 3);
+    /// Second half kick.
+    pub const FINAL_INTEGRATE: Hooks = Hooks(1 << 4);
+    /// After the step is complete.
+    pub const END_OF_STEP: Hooks = Hooks(1 << 5);
+
+    /// Whether every hook of `other` is in `self`.
+    pub const fn contains(self, other: Hooks) -> bool {
+        self.0 & other.0 == other.0
+    }
+}
+
+impl BitOr for Hooks {
+    type Output = Hooks;
+    fn bitor(self, rhs: Hooks) -> Hooks {
+        Hooks(self.0 | rhs.0)
+    }
+}
+
+/// What a fix sees at a hook.
+///
+/// During a step `system.time` is the time at its start and `system.dt` the
+/// step size: positions after `initial_integrate` are those of time
+/// `system.time + system.dt`. `system.step` is the step being taken minus
+/// one (it is incremented when the step completes).
+pub struct FixContext<'a> {
+    /// The particles, box, regions and clock.
+    pub system: &'a mut System,
+    /// The pair style, when one is defined.
+    pub pair: Option<&'a dyn Pair>,
+    /// Wall surfaces (fixes register theirs in `init`).
+    pub walls: &'a mut WallTable,
+    /// The communicator (reductions).
+    pub comm: &'a dyn Comm,
+}
+
+/// A fix: a set of operations applied at points of every step.
+pub trait Fix: Send + Sync {
+    /// Fix ID.
+    fn id(&self) -> &str;
+
+    /// Style name as typed in scripts.
+    fn style(&self) -> &'static str;
+
+    /// The group's mask bit.
+    fn groupbit(&self) -> u32;
+
+    /// The hooks it acts at.
+    fn hooks(&self) -> Hooks;
+
+    /// Checks the set-up at the start of a run (regions exist, ...) and
+    /// registers wall surfaces.
+    fn init(&mut self, _ctx: &mut FixContext) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    /// At the start of a run, once neighbour lists and halos exist and
+    /// before the first force evaluation (LAMMPS `setup_pre_force`). The
+    /// default runs `pre_force` if the fix has that hook.
+    fn setup_pre_force(&mut self, ctx: &mut FixContext) {
+        if self.hooks().contains(Hooks::PRE_FORCE) {
+            self.pre_force(ctx);
+        }
+    }
+
+    /// At the start of a run, after the first pair evaluation (LAMMPS
+    /// `setup`). The default runs `post_force` if the fix has that hook.
+    fn setup_post_force(&mut self, ctx: &mut FixContext) {
+        if self.hooks().contains(Hooks::POST_FORCE) {
+            self.post_force(ctx);
+        }
+    }
+
+    /// First half kick and drift.
+    fn initial_integrate(&mut self, _ctx: &mut FixContext) {}
+
+    /// After the drift.
+    fn post_integrate(&mut self, _ctx: &mut FixContext) {}
+
+    /// Before the pair passes.
+    fn pre_force(&mut self, _ctx: &mut FixContext) {}
+
+    /// After the pair passes.
+    fn post_force(&mut self, _ctx: &mut FixContext) {}
+
+    /// Second half kick.
+    fn final_integrate(&mut self, _ctx: &mut FixContext) {}
+
+    /// After the step.
+    fn end_of_step(&mut self, _ctx: &mut FixContext) {}
+
+    /// Fields of local atoms this fix changes in `pre_force` that halo
+    /// atoms need (the engine forwards them after the `pre_force` hooks).
+    fn forward_fields(&self) -> Fields {
+        Fields::NONE
+    }
+
+    /// The largest time step this fix allows for the next step (this rank's
+    /// value; the engine takes the global minimum over fixes and ranks).
+    /// `None`: no limit.
+    fn dt_limit(&self, _ctx: &FixContext) -> Option<f64> {
+        None
+    }
+
+    /// A reason to stop the run after this step (LAMMPS `fix halt`).
+    fn stop_request(&self, _ctx: &FixContext) -> Option<String> {
+        None
+    }
+}

@@ -1,0 +1,75 @@
+//! The pair-style hook: passes over the neighbour lists.
+
+use super::{ArgError, RunError, WallTable};
+use crate::comm::Fields;
+use crate::neighbor::NeighborList;
+use crate::sph::TimestepLimits;
+use crate::system::atoms::Atoms;
+use crate::system::region::Region;
+use crate::system::System;
+use std::collections::BTreeMap;
+
+/// What a pass sees: the atoms (local first, then halos whose fields were
+/// forwarded after the previous pass), the full neighbour lists of the
+/// local atoms (sorted by tag), the regions (wall surfaces) and the walls.
+pub struct PairContext<'a> {
+    /// All atoms, local then halo.
+    pub atoms: &'a mut Atoms,
+    /// Neighbours of each local atom (indices into `atoms`), sorted by tag.
+    pub neighbors: &'a NeighborList,
+    /// The regions by ID, in their current motion.
+    pub regions: &'a BTreeMap<String, Box<dyn Region>>,
+    /// Wall surfaces by index (`atoms.wall - 1`).
+    pub walls: &'a WallTable,
+    /// Dimension of the run (2 or 3).
+    pub dimension: usize,
+    /// The step being computed (for messages).
+    pub step: u64,
+}
+
+/// A pair style. Its passes are gathers: each local atom sums over its
+/// neighbours and writes only its own entries, so the result does not
+/// depend on the thread count. Between passes the engine forwards the
+/// fields named by [`Pair::forward_after`] to the halo atoms.
+pub trait Pair: Send + Sync {
+    /// The script name (`sph/granular`).
+    fn style(&self) -> &'static str;
+
+    /// Interaction cutoff (kernel support); the neighbour lists add the skin.
+    fn cutoff(&self) -> f64;
+
+    /// `pair_coeff` for the types `itypes` x `jtypes` (inclusive ranges,
+    /// from 1, already clipped to the number of types) with the words after
+    /// the two type fields.
+    fn coeff(
+        &mut self,
+        itypes: (u32, u32),
+        jtypes: (u32, u32),
+        args: &[&str],
+    ) -> Result<(), ArgError>;
+
+    /// Checks that every type in use has its coefficients and prepares the
+    /// per-type tables; called at the start of each run, after the fixes'
+    /// `init` (so wall surfaces are registered and assigned).
+    fn init(&mut self, system: &System, walls: &WallTable) -> Result<(), RunError>;
+
+    /// Number of passes per force evaluation.
+    fn passes(&self) -> usize;
+
+    /// Runs pass `k` over the local atoms.
+    fn compute(&self, k: usize, ctx: &mut PairContext) -> Result<(), RunError>;
+
+    /// Fields written by pass `k` that the next passes read on halo atoms.
+    fn forward_after(&self, k: usize) -> Fields;
+
+    /// Time-step limits (Eq. 22 terms) of the local atoms whose mask has any
+    /// bit of `groupbit`, from the fields of the last force evaluation.
+    fn timestep_limits(&self, _atoms: &Atoms, _groupbit: u32) -> TimestepLimits {
+        TimestepLimits::UNLIMITED
+    }
+
+    /// One line describing the coefficients of the styles, for the log.
+    fn describe(&self) -> String {
+        self.style().to_string()
+    }
+}

@@ -1,0 +1,153 @@
+//! `fix ID GROUP dt/sph [every N] [cfl C] [min DT] [max DT] [viscous yes|no]`:
+//! adaptive time step from Eq. 22 (LAMMPS `fix dt/reset` style), over the
+//! interior particles of GROUP.
+//!
+//! The new step is the global minimum over those particles of
+//! - the Courant term `C h / c_a` (`C` = `cfl`, default 0.25),
+//! - the force term `C sqrt(h / |a_a|)`,
+//! - and, only with `viscous yes`, the viscous term `0.125 h^2 / nu_eff`,
+//!
+//! clamped to `[min, max]` (defaults 0 and infinity), computed after the
+//! forces of the step (and at the set-up of a run). The viscous term is off
+//! by default: with `eps = 0.01 h^2` it limits the step to ~1e-10 s at rest
+//! (docs/theory.md, "Size of the viscous term"), while at the Courant step
+//! the shear stress of Eq. 2, bounded by `mu p + c`, only chatters (it does
+//! not blow up; docs/theory.md, 3.5).
+//! Without this fix the step is the fixed value of `timestep`.
+
+use super::registry::{FixArgs, FixStyleEntry, FIRST};
+use crate::input::diagnostics::Result;
+use crate::run::{Fix, FixContext, Hooks};
+use crate::sph::COURANT_FACTOR;
+
+/// The registry entry.
+pub const ENTRY: FixStyleEntry = FixStyleEntry {
+    name: "dt/sph",
+    usage: "fix ID GROUP dt/sph [every N] [cfl C] [min DT] [max DT] [viscous yes|no]",
+    summary: "adaptive time step from Eq. 22 (Courant and force terms; viscous term optional)",
+    create,
+};
+
+fn create(fa: &FixArgs) -> Result<Box<dyn Fix>> {
+    let a = fa.args;
+    let mut f = DtSph {
+        id: fa.id.clone(),
+        groupbit: fa.groupbit,
+        every: 1,
+        cfl: COURANT_FACTOR,
+        min: 0.0,
+        max: f64::INFINITY,
+        viscous: false,
+        current: None,
+    };
+    let mut i = FIRST;
+    while i < a.len() {
+        let k = a.choice(
+            i,
+            "dt/sph keyword",
+            &["every", "cfl", "min", "max", "viscous"],
+        )?;
+        match k {
+            0 => {
+                f.every = a.count_arg(i + 1, "N (steps between updates)")?;
+                if f.every == 0 {
+                    return Err(a.error_at(i + 1, "every must be at least 1"));
+                }
+            }
+            1 => f.cfl = a.f64(i + 1, "the Courant factor")?,
+            2 => f.min = a.f64(i + 1, "the smallest time step")?,
+            3 => f.max = a.f64(i + 1, "the largest time step")?,
+            _ => f.viscous = a.yes_no(i + 1, "yes or no")?,
+        }
+        if k == 1 && f.cfl <= 0.0 {
+            return Err(a.error_at(i + 1, "the Courant factor must be > 0"));
+        }
+        i += 2;
+    }
+    if f.min < 0.0 || f.max <= 0.0 || f.min > f.max {
+        return Err(a.error(format!(
+            "dt/sph needs 0 <= min <= max and max > 0, got min {} max {}",
+            f.min, f.max
+        )));
+    }
+    Ok(Box::new(f))
+}
+
+/// The fix.
+#[derive(Clone, Debug)]
+pub struct DtSph {
+    id: String,
+    groupbit: u32,
+    every: u64,
+    cfl: f64,
+    min: f64,
+    max: f64,
+    viscous: bool,
+    current: Option<f64>,
+}
+
+impl DtSph {
+    /// A time-step fix with default settings (`cfl 0.25`, no viscous term).
+    pub fn new(id: &str, groupbit: u32) -> Self {
+        Self {
+            id: id.to_string(),
+            groupbit,
+            every: 1,
+            cfl: COURANT_FACTOR,
+            min: 0.0,
+            max: f64::INFINITY,
+            viscous: false,
+            current: None,
+        }
+    }
+
+    fn compute(&mut self, ctx: &FixContext) {
+        let Some(pair) = ctx.pair else {
+            self.current = None;
+            return;
+        };
+        let lim = pair.timestep_limits(&ctx.system.atoms, self.groupbit);
+        let scale = self.cfl / COURANT_FACTOR;
+        let mut dt = (lim.courant * scale).min(lim.force * scale);
+        if self.viscous {
+            dt = dt.min(lim.viscous);
+        }
+        self.current = Some(if dt.is_finite() {
+            dt.clamp(self.min, self.max)
+        } else {
+            self.max
+        });
+    }
+}
+
+impl Fix for DtSph {
+    fn id(&self) -> &str {
+        &self.id
+    }
+
+    fn style(&self) -> &'static str {
+        "dt/sph"
+    }
+
+    fn groupbit(&self) -> u32 {
+        self.groupbit
+    }
+
+    fn hooks(&self) -> Hooks {
+        Hooks::END_OF_STEP
+    }
+
+    fn setup_post_force(&mut self, ctx: &mut FixContext) {
+        self.compute(ctx);
+    }
+
+    fn end_of_step(&mut self, ctx: &mut FixContext) {
+        if ctx.system.step.is_multiple_of(self.every) {
+            self.compute(ctx);
+        }
+    }
+
+    fn dt_limit(&self, _ctx: &FixContext) -> Option<f64> {
+        self.current.filter(|dt| dt.is_finite())
+    }
+}

@@ -1,0 +1,10 @@
+//! Fix styles, one file each.
+
+pub mod dt_sph;
+pub mod enforce2d;
+pub mod gravity;
+pub mod r#move;
+pub mod registry;
+pub mod setforce;
+pub mod sph_granular;
+pub mod sph_wall;

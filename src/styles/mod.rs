@@ -1,0 +1,5 @@
+//! Styles (floor 3): one file per style, and per kind a `registry.rs` that
+//! maps a script name (`sph/granular`) to a constructor.
+
+pub mod fix;
+pub mod pair;

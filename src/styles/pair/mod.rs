@@ -1,0 +1,6 @@
+//! Pair styles.
+
+pub mod registry;
+pub mod sph_granular;
+
+pub use sph_granular::SphGranular;

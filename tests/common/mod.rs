@@ -1,0 +1,132 @@
+//! Helpers shared by the engine tests: build a box and lattices of atoms
+//! through the library API, then drive the engine with script commands.
+
+#![allow(dead_code, clippy::result_large_err)]
+
+use nalgebra::Vector3;
+use talus::input::diagnostics::Diagnostic;
+use talus::input::source::SourceFile;
+use talus::output::console::{Capture, Console};
+use talus::simulation::{Options, Simulation};
+use talus::system::atoms::NewAtom;
+use talus::system::domain::{Boundary, Domain};
+use talus::system::lattice::Units;
+use talus::system::region::{Block, Region, ShapeRegion, Side};
+
+pub const P: Boundary = Boundary::Periodic;
+pub const F: Boundary = Boundary::Fixed;
+
+/// A simulation in SI units with the box `[lo, hi)` and `ntypes` types;
+/// screen output goes to the returned capture.
+pub fn new_sim(
+    lo: [f64; 3],
+    hi: [f64; 3],
+    dimension: usize,
+    boundary: [[Boundary; 2]; 3],
+    ntypes: usize,
+) -> (Simulation, Capture) {
+    let cap = Capture::default();
+    let console = Console::new(Some(Box::new(cap.clone())));
+    let mut sim = Simulation::new(console, Options::default());
+    let s = &mut sim.system;
+    s.units = Units::Si;
+    s.dimension = dimension;
+    s.boundary = boundary;
+    s.domain = Some(
+        Domain::new(Vector3::from(lo), Vector3::from(hi), dimension, boundary).expect("valid box"),
+    );
+    s.ntypes = ntypes;
+    s.type_mass = vec![None; ntypes];
+    (sim, cap)
+}
+
+/// Adds atoms of `kind` on a simple cubic lattice of spacing `dx` at the
+/// cell centres of `[lo, hi)` (2D: z = 0), each of mass `rho0 dx^d` and
+/// density `rho0`, to group `group` (created if needed; "all" for none).
+/// Returns the number added.
+pub fn add_lattice(
+    sim: &mut Simulation,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    dx: f64,
+    kind: u32,
+    rho0: f64,
+    group: &str,
+) -> usize {
+    let dim = sim.system.dimension;
+    let bit = sim.system.groups.find_or_create(group).expect("group slot");
+    let n = |d: usize| ((hi[d] - lo[d]) / dx).round() as usize;
+    let nz = if dim == 2 { 1 } else { n(2) };
+    let mass = rho0 * dx.powi(dim as i32);
+    let mut added = 0;
+    for k in 0..nz {
+        for j in 0..n(1) {
+            for i in 0..n(0) {
+                let z = if dim == 2 {
+                    0.0
+                } else {
+                    lo[2] + (k as f64 + 0.5) * dx
+                };
+                let x = Vector3::new(
+                    lo[0] + (i as f64 + 0.5) * dx,
+                    lo[1] + (j as f64 + 0.5) * dx,
+                    z,
+                );
+                let atoms = &mut sim.system.atoms;
+                let tag = atoms.max_tag() + 1;
+                atoms.push_local(NewAtom {
+                    tag,
+                    kind,
+                    x,
+                    mass,
+                    rho: rho0,
+                });
+                let last = atoms.nlocal - 1;
+                atoms.mask[last] |= 1 << bit;
+                added += 1;
+            }
+        }
+    }
+    added
+}
+
+/// Adds a block region `[lo, hi]` (components may be infinite).
+pub fn add_block(sim: &mut Simulation, id: &str, lo: [f64; 3], hi: [f64; 3]) {
+    let r: Box<dyn Region> = Box::new(ShapeRegion::new(
+        Block::new(Vector3::from(lo), Vector3::from(hi)).unwrap(),
+        Side::In,
+    ));
+    sim.system.regions.insert(id.to_string(), r);
+}
+
+/// Runs script text (commands separated by newlines).
+pub fn script(sim: &mut Simulation, text: &str) -> Result<(), Diagnostic> {
+    sim.run_file(SourceFile::new("test.in", text))
+}
+
+/// A small deterministic generator in [0, 1).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Total momentum of the local atoms.
+pub fn momentum(sim: &Simulation) -> Vector3<f64> {
+    let a = &sim.system.atoms;
+    (0..a.nlocal).map(|i| a.v[i] * a.mass[i]).sum()
+}
+
+/// Local atom with tag `tag`.
+pub fn index_of(sim: &Simulation, tag: i64) -> usize {
+    let a = &sim.system.atoms;
+    (0..a.nlocal)
+        .find(|&i| a.tag[i] == tag)
+        .expect("tag present")
+}

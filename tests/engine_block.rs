@@ -1,0 +1,110 @@
+//! A rigid frictional block on an inclined frictional-slip wall: it comes
+//! to rest when tan(theta) < mu_b and slides when tan(theta) > mu_b.
+
+mod common;
+use common::*;
+
+const DX: f64 = 0.01;
+const RHO0: f64 = 1550.0;
+const G: f64 = 9.81;
+const MU_B: f64 = 0.2;
+/// Internal friction of the block: above tan(35 deg) = 0.70, so the block
+/// does not shear internally at either slope.
+const MU_BLOCK: f64 = 1.0;
+
+/// Mean velocity along the slope of a 6 x 4 x 6-particle slab (periodic in
+/// x and y, so it is an infinite block) on three wall layers, at 0.3 s and
+/// 0.6 s after gravity is tilted to `theta` degrees (fix gravity chute).
+fn slide(theta: f64) -> (f64, f64) {
+    let (lx, ly) = (6.0 * DX, 4.0 * DX);
+    let (mut sim, _) = new_sim(
+        [0.0, 0.0, -0.04],
+        [lx, ly, 0.2],
+        3,
+        [[P, P], [P, P], [F, F]],
+        2,
+    );
+    let inf = f64::INFINITY;
+    add_block(&mut sim, "floor", [-inf, -inf, -inf], [inf, inf, 0.0]);
+    add_lattice(
+        &mut sim,
+        [0.0, 0.0, -0.03],
+        [lx, ly, 0.0],
+        DX,
+        2,
+        RHO0,
+        "wall",
+    );
+    add_lattice(
+        &mut sim,
+        [0.0, 0.0, 0.0],
+        [lx, ly, 6.0 * DX],
+        DX,
+        1,
+        RHO0,
+        "block",
+    );
+    script(
+        &mut sim,
+        &format!(
+            "pair_style sph/granular 0.012\n\
+             pair_coeff * * rho0 1550 kappa 1e5 mu_s {MU_BLOCK}\n\
+             pair_coeff 2 2 wall yes mu_b {MU_B} mode slip\n\
+             neighbor 0.003 bin\n\
+             fix w wall sph/wall floor\n\
+             fix g block gravity {G} chute {theta}\n\
+             fix i block sph/granular\n\
+             fix dt all dt/sph\n"
+        ),
+    )
+    .unwrap();
+    let mean_vx = |sim: &mut talus::simulation::Simulation, until: f64| {
+        while sim.system.time < until {
+            script(sim, "run 50 pre no post no\n").unwrap();
+        }
+        let a = &sim.system.atoms;
+        let block: Vec<usize> = (0..a.nlocal).filter(|&i| a.kind[i] == 1).collect();
+        block.iter().map(|&i| a.v[i].x).sum::<f64>() / block.len() as f64
+    };
+    let v1 = mean_vx(&mut sim, 0.3);
+    let t1 = sim.system.time;
+    let v2 = mean_vx(&mut sim, 0.6);
+    let t2 = sim.system.time;
+    eprintln!("theta {theta}: v({t1:.3}) = {v1:.4}, v({t2:.3}) = {v2:.4} m/s");
+    (v1, (v2 - v1) / (t2 - t1))
+}
+
+#[test]
+fn block_slides_only_when_tan_theta_exceeds_mu_b() {
+    let rad = |deg: f64| deg.to_radians();
+    // tan(8 deg) = 0.14 < mu_b: the impulsive start (gravity at t = 0 on an
+    // uncompressed block) makes it creep a few cm, then friction stops it.
+    // Measured: v(0.3 s) = 0.10 m/s, v(0.6 s) = 0.025 m/s (free sliding
+    // would reach g sin(8 deg) t = 0.82 m/s), decelerating at -0.26 m/s^2.
+    let (v, a) = slide(8.0);
+    assert!(a < 0.0, "the block still accelerates at 8 deg: {a} m/s^2");
+    let v_end = v + a * 0.3;
+    assert!(
+        v_end < 0.05 * G * rad(8.0).sin() * 0.6,
+        "the block still slides at {v_end} m/s at 8 deg"
+    );
+
+    // tan(35 deg) = 0.70 > mu_b: it accelerates steadily. Coulomb sliding on
+    // mu_b would give g (sin - mu_b cos) = 4.0 m/s^2; measured 2.1 m/s^2, an
+    // effective basal friction of 0.44: the symmetric pair term of Eq. 15
+    // sums the wall's stress (limited by mu_b p) with the interior particle's
+    // own (up to mu_s p), so the traction at a frictional-slip wall lies
+    // between mu_b p and mu_s p (docs/theory.md, 3.4).
+    let (_, a) = slide(35.0);
+    let coulomb = G * (rad(35.0).sin() - MU_B * rad(35.0).cos());
+    let mu_eff = (rad(35.0).sin() - a / G) / rad(35.0).cos();
+    eprintln!("35 deg: acceleration {a:.3} m/s^2, Coulomb on mu_b {coulomb:.3}, effective friction {mu_eff:.3}");
+    assert!(
+        a > 0.3 * coulomb,
+        "the block does not slide at 35 deg: {a} m/s^2"
+    );
+    assert!(
+        mu_eff > MU_B - 0.02 && mu_eff < 0.5 * (MU_B + MU_BLOCK),
+        "effective friction {mu_eff}"
+    );
+}
