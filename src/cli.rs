@@ -163,9 +163,28 @@ pub fn help_text() -> String {
          With no -in, the script is read from standard input.\n\nCommands:\n",
         env!("CARGO_PKG_VERSION")
     );
-    for c in registry::COMMANDS {
-        s.push_str(&format!("  {:<16} {}\n", c.name, c.summary));
-    }
+    let mut section = |title: &str, rows: &mut dyn Iterator<Item = (&str, &str)>| {
+        s.push_str(title);
+        for (name, summary) in rows {
+            s.push_str(&format!("  {name:<16} {summary}\n"));
+        }
+    };
+    section(
+        "",
+        &mut registry::COMMANDS.iter().map(|c| (c.name, c.summary)),
+    );
+    section(
+        "\nPair styles (pair_style):\n",
+        &mut crate::styles::pair::registry::PAIR_STYLES
+            .iter()
+            .map(|p| (p.name, p.summary)),
+    );
+    section(
+        "\nFix styles (fix ID GROUP STYLE):\n",
+        &mut crate::styles::fix::registry::FIX_STYLES
+            .iter()
+            .map(|f| (f.name, f.summary)),
+    );
     s
 }
 
