@@ -246,6 +246,9 @@ pub fn main_with_args(args: &[String]) -> i32 {
 }
 
 fn interpret(args: &[String]) -> i32 {
+    if args.first().map(String::as_str) == Some("analyze") {
+        return crate::analyze::main(&args[1..]);
+    }
     let cl = match CommandLine::parse(args) {
         Ok(cl) => cl,
         Err(e) => {

@@ -10,6 +10,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod analysis;
+pub mod analyze;
 pub mod cli;
 pub mod comm;
 pub mod commands;

@@ -1,0 +1,105 @@
+//! `talus analyze deposit` on an H5MD dump of a known heap: a triangular
+//! pile on a lattice (runout and height known exactly from its construction)
+//! plus two flung particles that the deposit rule must ignore.
+#![cfg(feature = "hdf5")]
+
+use nalgebra::Vector3;
+use std::process::Command;
+use talus::output::h5md::{Boundary, Frame, FrameBox, H5mdOptions, H5mdWriter};
+
+const DX: f64 = 0.01;
+
+/// Columns i = 0..20 at x = (i + 0.5) dx holding 20 - i particles: the top
+/// particle sits at z = 19.5 dx (column 0) and the last column is i = 19.
+fn heap() -> Vec<Vector3<f64>> {
+    let mut x = Vec::new();
+    for i in 0..20 {
+        for k in 0..(20 - i) {
+            x.push(Vector3::new(
+                (i as f64 + 0.5) * DX,
+                0.05,
+                (k as f64 + 0.5) * DX,
+            ));
+        }
+    }
+    x.push(Vector3::new(0.60, 0.05, 0.005)); // flung far ahead on the floor
+    x.push(Vector3::new(0.05, 0.05, 0.80)); // thrown up high
+    x
+}
+
+#[test]
+fn deposit_of_a_known_heap() {
+    let dir = std::env::temp_dir().join(format!("talus-analyze-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("heap.h5");
+    let x = heap();
+    let n = x.len();
+    let id: Vec<i64> = (1..=n as i64).collect();
+    let species = vec![1u32; n];
+    let mut w = H5mdWriter::create(&path, "all", H5mdOptions::default()).unwrap();
+    for (step, time) in [(0, 0.0), (100, 0.25)] {
+        let frame = Frame {
+            step,
+            time,
+            dimension: 3,
+            sim_box: FrameBox {
+                lo: [0.0; 3],
+                edges: [1.0, 0.1, 1.0],
+                boundary: [
+                    Boundary::NonPeriodic,
+                    Boundary::Periodic,
+                    Boundary::NonPeriodic,
+                ],
+            },
+            id: &id,
+            species: &species,
+            position: &x,
+            velocity: None,
+            force: None,
+            image: None,
+            extras: &[],
+        };
+        w.append_frame(&frame).unwrap();
+    }
+    w.close().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_talus"))
+        .args([
+            "analyze",
+            "deposit",
+            path.to_str().unwrap(),
+            "--dx",
+            "0.01",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let field = |key: &str| -> f64 {
+        let at = text
+            .find(&format!("\"{key}\": "))
+            .unwrap_or_else(|| panic!("{key} in {text}"))
+            + key.len()
+            + 4;
+        text[at..]
+            .split([',', '}'])
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap()
+    };
+    // Front: the centre of the last column (19.5 dx); top: 19.5 dx. Exact up
+    // to the decimal printing of the JSON (1e-12 relative).
+    assert!((field("runout_m") - 0.195).abs() < 1e-12, "{text}");
+    assert!((field("height_m") - 0.195).abs() < 1e-12, "{text}");
+    assert_eq!(field("frame"), 1.0);
+    assert_eq!(field("time_s"), 0.25);
+    assert_eq!(field("particles"), n as f64);
+    assert_eq!(field("ignored"), 2.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
