@@ -98,8 +98,12 @@ fn corpus() -> Vec<String> {
                 .into_iter()
                 .filter(|p| p.extension().is_some_and(|x| x == "in"))
             {
-                if let Ok(text) = std::fs::read_to_string(p) {
-                    out.push(text);
+                // Scripts that create atoms or run steps are left out: a
+                // mutated count (a lattice spacing, a step count) turns them
+                // into hour-long or memory-filling runs, not parser tests.
+                match std::fs::read_to_string(p) {
+                    Ok(text) if !text.contains("create_atoms") && !text.contains("run ") => out.push(text),
+                    _ => {}
                 }
             }
         }
