@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, region, run_setup, set, setup, variable, velocity,
-    CommandEntry,
+    box_atoms, flow, group, lattice, output, output_setup, region, run_setup, set, setup, variable,
+    velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -11,6 +11,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     setup::ATOM_STYLE,
     setup::BOUNDARY,
     flow::CLEAR,
+    output_setup::COMPUTE,
     box_atoms::CREATE_ATOMS,
     box_atoms::CREATE_BOX,
     box_atoms::DELETE_ATOMS,
@@ -37,7 +38,10 @@ pub const COMMANDS: &[CommandEntry] = &[
     run_setup::RUN,
     set::SET,
     run_setup::THERMO,
+    output_setup::THERMO_MODIFY,
+    output_setup::THERMO_STYLE,
     run_setup::TIMESTEP,
+    output_setup::UNCOMPUTE,
     run_setup::UNFIX,
     setup::UNITS,
     variable::VARIABLE,

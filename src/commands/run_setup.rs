@@ -76,10 +76,10 @@ pub const THERMO: CommandEntry = CommandEntry {
     run: thermo,
 };
 
-/// `run N [upto] [start N1] [stop N2] [pre yes|no] [post yes|no]`.
+/// `run N [upto] [start N1] [stop N2] [pre yes|no] [post yes|no] [every M C1 C2 ...]`.
 pub const RUN: CommandEntry = CommandEntry {
     name: "run",
-    usage: "run N [upto] [start N1] [stop N2] [pre yes|no] [post yes|no]",
+    usage: "run N [upto] [start N1] [stop N2] [pre yes|no] [post yes|no] [every M \"COMMAND\" ...|NULL]",
     summary: "run N timesteps",
     run,
 };
@@ -213,12 +213,18 @@ fn fix(sim: &mut Simulation, args: &Args) -> Result<()> {
             ));
         }
     }
+    let defined = super::monitor::SimDefined {
+        engine: &sim.engine,
+        vars: &sim.vars,
+        writer: sim.console.writer,
+    };
     let fa = FixArgs {
         args,
         id: id.clone(),
         group,
         groupbit,
         system: &sim.system,
+        defined: &defined,
     };
     let made = (entry.create)(&fa).map_err(|e| {
         e.hint_if_none(format!(
@@ -324,6 +330,7 @@ fn run(sim: &mut Simulation, args: &Args) -> Result<()> {
     let mut upto = false;
     let (mut start, mut stop) = (None, None);
     let (mut pre, mut post) = (true, true);
+    let mut every: Option<(u64, Vec<usize>)> = None;
     let mut i = 1;
     while i < args.len() {
         match args.choice(
@@ -341,9 +348,16 @@ fn run(sim: &mut Simulation, args: &Args) -> Result<()> {
             3 => pre = args.yes_no(i + 1, "yes or no")?,
             4 => post = args.yes_no(i + 1, "yes or no")?,
             _ => {
-                return Err(args
-                    .error_at(i, "run every is not supported")
-                    .hint("use a loop with label/next/jump"))
+                let m = args.count_arg(i + 1, "the steps between commands (every M)")?;
+                if m == 0 {
+                    return Err(args.error_at(i + 1, "run every needs M > 0"));
+                }
+                args.word(i + 2, "a command in quotes, or NULL")?;
+                let commands: Vec<usize> = (i + 2..args.len())
+                    .filter(|&k| !(args.len() == i + 3 && args.text(k) == Some("NULL")))
+                    .collect();
+                every = Some((m, commands));
+                break;
             }
         }
         i += 2;
@@ -374,17 +388,46 @@ fn run(sim: &mut Simulation, args: &Args) -> Result<()> {
             )));
         }
     }
-    let opts = RunOptions {
+    let mut opts = RunOptions {
         steps: if sim.options.skiprun { 0 } else { steps },
         skip_setup: !pre,
         post,
         threads: sim.options.threads,
         bounds: Some((start.unwrap_or(now), stop.unwrap_or(end))),
     };
-    sim.engine
-        .run(&mut sim.system, &mut sim.console, &opts)
-        .map(|_| ())
-        .map_err(|e| run_error(args, e))
+    let to_diagnostic = |e| run_error(args, e);
+    let Some((m, commands)) = every else {
+        return super::monitor::run(sim, args, &opts, &to_diagnostic).map(|_| ());
+    };
+    // LAMMPS `run N every M`: segments of M steps with the commands after
+    // each; pre/post no keep the set-up for the first segment and the
+    // summary for the last.
+    let total = opts.steps;
+    let mut left = total;
+    let mut first = true;
+    while left > 0 || first {
+        if !first && sim.engine.halted {
+            break;
+        }
+        let n = left.min(m);
+        opts.steps = n;
+        opts.skip_setup = !pre && !first;
+        opts.post = post || n == left;
+        let summary = super::monitor::run(sim, args, &opts, &to_diagnostic)?;
+        for &k in &commands {
+            let word = args.word(k, "a command")?;
+            sim.execute(&word.src.clone())?;
+            if sim.quit.is_some() {
+                return Ok(());
+            }
+        }
+        if summary.stopped.is_some() {
+            break;
+        }
+        left -= n;
+        first = false;
+    }
+    Ok(())
 }
 
 fn run_error(args: &Args, e: crate::run::RunError) -> Diagnostic {

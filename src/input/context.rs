@@ -4,7 +4,7 @@
 
 use super::evaluate;
 use super::expr::{
-    Component, DataQuery, EvalContext, GroupCall, GroupFn, Mode, Rng, TimeInfo, Value,
+    Component, DataQuery, EvalContext, GroupCall, GroupFn, Mode, Rng, TimeInfo, Value, VectorSource,
 };
 use super::source::{Location, Pos, SourceFile};
 use super::variables::Variable;
@@ -96,6 +96,17 @@ impl<'a> SimContext<'a> {
         Ok((0..atoms.nlocal)
             .filter(|&i| atoms.mask[i] & bit != 0 && region.is_none_or(|r| r.contains(&atoms.x[i])))
             .collect())
+    }
+
+    /// `c_ID...` / `f_ID...` through the run monitor's evaluator, keeping
+    /// the full diagnostic of a variable that fails inside.
+    fn data(&mut self, fix: bool, query: &DataQuery<'_>) -> Result<Value, String> {
+        let mut ev = crate::commands::monitor::SimEvaluator::new(self.sim);
+        let r = ev.data(fix, query);
+        if let Some(e) = ev.error.take() {
+            self.nested_error = Some(e);
+        }
+        r
     }
 
     fn unwrapped(&self, i: usize) -> Vector3<f64> {
@@ -231,11 +242,20 @@ impl EvalContext for SimContext<'_> {
     }
 
     fn compute(&mut self, query: &DataQuery<'_>) -> Result<Value, String> {
-        Err(format!("compute '{}' does not exist", query.id))
+        self.data(false, query)
     }
 
     fn fix(&mut self, query: &DataQuery<'_>) -> Result<Value, String> {
-        Err(format!("fix '{}' does not exist", query.id))
+        self.data(true, query)
+    }
+
+    fn global_vector(&mut self, source: &VectorSource) -> Result<Vec<f64>, String> {
+        let mut ev = crate::commands::monitor::SimEvaluator::new(self.sim);
+        let r = ev.global_vector(source);
+        if let Some(e) = ev.error.take() {
+            self.nested_error = Some(e);
+        }
+        r
     }
 
     fn group_function(&mut self, call: &GroupCall) -> Result<f64, String> {
@@ -326,7 +346,9 @@ impl EvalContext for SimContext<'_> {
                 "variable" => flag(self.sim.vars.get(id).is_some()),
                 "group" => flag(self.system().groups.find(id).is_some()),
                 "region" => flag(self.system().regions.contains_key(id)),
-                "compute" | "fix" | "dump" => flag(false),
+                "compute" => flag(self.sim.engine.compute(id).is_some()),
+                "fix" => flag(self.sim.engine.fix(id).is_some()),
+                "dump" => flag(false),
                 _ => Err(format!("is_defined() does not know the category '{kind}'")),
             },
             _ => Err(format!("{name}() is not supported by talus")),

@@ -18,9 +18,11 @@
 //!    of the fixes' limits (unchanged when no fix limits it); thermo; stop
 //!    requests.
 
+use super::compute::Compute;
 use super::fix::{Fix, FixContext, Hooks};
+use super::monitor::{BasicMonitor, RunMonitor, StepEnd};
 use super::pair::{Pair, PairContext};
-use super::thermo::{self, ThermoValues};
+use super::thermo::{self, ThermoStyle, ThermoValues};
 use super::threads::ensure_global_pool;
 use super::{RunError, WallTable};
 use crate::comm::{Comm, Fields, ReduceOp, SerialComm};
@@ -31,6 +33,7 @@ use crate::system::domain::{Boundary, Domain};
 use crate::system::lattice::Units;
 use crate::system::System;
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Steps between two spatial sorts of the local atoms (LAMMPS
@@ -119,6 +122,12 @@ pub struct Engine {
     pub walls: WallTable,
     /// `start`/`stop` of the current run.
     pub run_bounds: Option<(u64, u64)>,
+    /// Computes in the order they were defined.
+    pub computes: Vec<Arc<dyn Compute>>,
+    /// `thermo_style` and `thermo_modify`.
+    pub thermo: ThermoStyle,
+    /// A `fix halt ... error soft` stopped a run: later runs take no steps.
+    pub halted: bool,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -138,6 +147,9 @@ impl Default for Engine {
             thermo_every: 0,
             walls: WallTable::default(),
             run_bounds: None,
+            computes: Vec::new(),
+            thermo: ThermoStyle::default(),
+            halted: false,
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
@@ -204,6 +216,11 @@ impl Engine {
         self.fixes.iter().find(|f| f.id() == id).map(|f| f.as_ref())
     }
 
+    /// The compute with ID `id`.
+    pub fn compute(&self, id: &str) -> Option<&Arc<dyn Compute>> {
+        self.computes.iter().find(|c| c.id() == id)
+    }
+
     /// Runs `opts.steps` steps, printing thermo lines to `console`.
     ///
     /// The whole run executes on a worker thread of the current rayon pool
@@ -216,24 +233,34 @@ impl Engine {
         console: &mut Console,
         opts: &RunOptions,
     ) -> Result<RunSummary, RunError> {
+        self.run_with(system, opts, &mut BasicMonitor::new(console))
+    }
+
+    /// Runs `opts.steps` steps with `monitor` doing the output and the
+    /// evaluation of fixes that need the whole simulation (see
+    /// [`crate::run::monitor`]).
+    pub fn run_with(
+        &mut self,
+        system: &mut System,
+        opts: &RunOptions,
+        monitor: &mut dyn RunMonitor,
+    ) -> Result<RunSummary, RunError> {
         ensure_global_pool(opts.threads);
-        rayon::scope(|_| self.run_in_pool(system, console, opts))
+        rayon::scope(|_| self.run_in_pool(system, monitor, opts))
     }
 
     fn run_in_pool(
         &mut self,
         system: &mut System,
-        console: &mut Console,
+        monitor: &mut dyn RunMonitor,
         opts: &RunOptions,
     ) -> Result<RunSummary, RunError> {
         self.run_bounds = opts.bounds;
-        if !(opts.skip_setup && self.setup_valid) {
+        let fresh = !(opts.skip_setup && self.setup_valid);
+        if fresh {
             self.setup(system)?;
         }
-        let every = self.thermo_every;
-        console.line(&thermo::header());
-        let first = self.thermo_values(system);
-        console.line(&thermo::line(&first));
+        monitor.setup(self, system, fresh)?;
         let rebuilds_before = self.rebuilds;
         let started = Instant::now();
         let mut taken = 0;
@@ -244,39 +271,32 @@ impl Engine {
                 return Err(e);
             }
             taken += 1;
-            stopped = self.stop_request(system);
-            let last = taken == opts.steps || stopped.is_some();
-            if last || (every > 0 && system.step.is_multiple_of(every)) {
-                let v = self.thermo_values(system);
-                console.line(&thermo::line(&v));
-            }
+            let at = StepEnd {
+                last: taken == opts.steps,
+                engine_stop: self.stop_request(system),
+            };
+            let stop = monitor.end_of_step(self, system, &at)?;
+            stopped = at.engine_stop.or(stop.map(|s| s.reason));
             if stopped.is_some() {
                 break;
             }
         }
-        let loop_seconds = started.elapsed().as_secs_f64();
-        let atoms = self.comm.allreduce_sum(system.atoms.nlocal as f64) as u64;
-        if let Some(why) = &stopped {
-            console.line(&format!("Run stopped at step {}: {why}", system.step));
+        for fix in self.fixes.iter_mut() {
+            fix.post_run();
         }
-        if opts.post {
-            console.line(&format!(
-                "Loop time of {} on {} procs for {taken} steps with {atoms} atoms",
-                thermo::format_g(loop_seconds, 6),
-                self.comm.size()
-            ));
-            console.line("");
-        }
-        Ok(RunSummary {
+        let summary = RunSummary {
             steps: taken,
-            loop_seconds,
-            atoms,
+            loop_seconds: started.elapsed().as_secs_f64(),
+            atoms: self.comm.allreduce_sum(system.atoms.nlocal as f64) as u64,
             rebuilds: self.rebuilds - rebuilds_before,
             stopped,
-        })
+        };
+        monitor.finish(self, system, &summary, opts.post)?;
+        Ok(summary)
     }
 
-    fn thermo_values(&self, system: &System) -> ThermoValues {
+    /// The values of the built-in thermo line `Step Time Dt Atoms KinEng`.
+    pub fn thermo_values(&self, system: &System) -> ThermoValues {
         thermo::values(
             &system.atoms,
             self.comm.as_ref(),

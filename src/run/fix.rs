@@ -2,6 +2,7 @@
 //! it acts at, and the loop calls it there, fixes in the order they were
 //! defined.
 
+use super::monitor::{Evaluator, Stop};
 use super::{Pair, RunError, WallTable};
 use crate::comm::{Comm, Fields};
 use crate::system::System;
@@ -125,8 +126,52 @@ pub trait Fix: Send + Sync {
         None
     }
 
-    /// A reason to stop the run after this step (LAMMPS `fix halt`).
+    /// A reason to stop the run after this step.
     fn stop_request(&self, _ctx: &FixContext) -> Option<String> {
         None
     }
+
+    /// Whether the run monitor calls [`Fix::evaluate`]: fixes that read
+    /// variables, computes or other fixes (`fix halt`, `fix ave/time` ...).
+    fn evaluates(&self) -> bool {
+        false
+    }
+
+    /// End-of-step work that needs values only the simulation can evaluate;
+    /// called after every fix's `end_of_step` (and at the set-up of a run
+    /// with `setup` true, LAMMPS `Fix::setup`), fixes in order, on every
+    /// step: the fix keeps its own schedule. `Ok(Some)` stops the run after
+    /// this step; `Err` stops it with an error.
+    fn evaluate(&mut self, _ev: &mut dyn Evaluator, _setup: bool) -> Result<Option<Stop>, String> {
+        Ok(None)
+    }
+
+    /// A global value for formulas, thermo and other fixes: `f_ID` (no
+    /// index), `f_ID[i]`, `f_ID[i][j]` (from 1).
+    fn global_value(&self, _index: Option<usize>, _index2: Option<usize>) -> Result<f64, String> {
+        Err(format!(
+            "fix {} ({}) has no global values",
+            self.id(),
+            self.style()
+        ))
+    }
+
+    /// A whole global vector (`column` None) or column of a global array,
+    /// for the reductions `sum(f_ID)`, `max(f_ID[2])` ... of formulas.
+    fn global_vector(&self, _column: Option<usize>) -> Result<Vec<f64>, String> {
+        Err(format!(
+            "fix {} ({}) has no global vector",
+            self.id(),
+            self.style()
+        ))
+    }
+
+    /// Whether the global value `f_ID` (`index` None) or `f_ID[index]` is
+    /// extensive (thermo normalisation).
+    fn global_extensive(&self, _index: Option<usize>) -> bool {
+        false
+    }
+
+    /// After the last step of a run (LAMMPS `post_run`).
+    fn post_run(&mut self) {}
 }

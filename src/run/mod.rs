@@ -10,14 +10,18 @@
 //! - [`Engine`]: the run state that `Simulation` owns (pair, fixes,
 //!   communicator, neighbour lists and settings, thermo) and the loop.
 
+pub mod compute;
 pub mod engine;
 pub mod fix;
+pub mod monitor;
 pub mod pair;
 pub mod thermo;
 pub mod threads;
 
+pub use compute::{Chunks, Compute, ComputeInfo};
 pub use engine::{Engine, NeighborSettings, RunOptions, RunSummary};
 pub use fix::{Fix, FixContext, Hooks};
+pub use monitor::{Evaluator, Quantity, RunMonitor, Stop};
 pub use pair::{Pair, PairContext};
 
 use crate::comm::CommError;
@@ -109,6 +113,9 @@ pub enum RunError {
         /// The error.
         error: NeighborError,
     },
+    /// Output or analysis stopped the run: a thermo value, a compute or a
+    /// fix such as `fix halt ... error hard`.
+    Output(String),
 }
 
 impl fmt::Display for RunError {
@@ -120,6 +127,7 @@ impl fmt::Display for RunError {
             }
             RunError::Comm { step, error } => write!(f, "at step {step}: {error}"),
             RunError::Neighbor { step, error } => write!(f, "at step {step}: {error}"),
+            RunError::Output(m) => f.write_str(m),
         }
     }
 }

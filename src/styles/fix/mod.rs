@@ -1,8 +1,12 @@
 //! Fix styles, one file each.
 
+pub mod ave_chunk;
+pub mod ave_common;
+pub mod ave_time;
 pub mod dt_sph;
 pub mod enforce2d;
 pub mod gravity;
+pub mod halt;
 pub mod r#move;
 pub mod registry;
 pub mod setforce;

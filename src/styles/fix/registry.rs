@@ -1,8 +1,11 @@
 //! Fix styles by name.
 
-use super::{dt_sph, enforce2d, gravity, r#move, setforce, sph_granular, sph_wall};
+use super::{
+    ave_chunk, ave_time, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular, sph_wall,
+};
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
+use crate::run::monitor::Defined;
 use crate::run::Fix;
 use crate::system::System;
 
@@ -19,6 +22,9 @@ pub struct FixArgs<'a> {
     pub groupbit: u32,
     /// The system when the fix is defined.
     pub system: &'a System,
+    /// Computes, fixes and variables defined so far (for styles that read
+    /// them).
+    pub defined: &'a dyn Defined,
 }
 
 /// Index of the first style argument in [`FixArgs::args`].
@@ -39,9 +45,12 @@ pub struct FixStyleEntry {
 
 /// All fix styles.
 pub const FIX_STYLES: &[FixStyleEntry] = &[
+    ave_chunk::ENTRY,
+    ave_time::ENTRY,
     dt_sph::ENTRY,
     enforce2d::ENTRY,
     gravity::ENTRY,
+    halt::ENTRY,
     r#move::ENTRY,
     setforce::ENTRY,
     sph_granular::ENTRY,
