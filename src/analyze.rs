@@ -6,8 +6,6 @@
 //!                       [--x-ref X] [--z-ref Z] [--json]
 //! ```
 
-use crate::analysis::deposit::{deposit, DepositParams};
-
 /// Options of `talus analyze deposit`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DepositArgs {
@@ -127,6 +125,7 @@ impl DepositReport {
 /// Reads the dump and measures the deposit.
 #[cfg(feature = "hdf5")]
 pub fn deposit_report(a: &DepositArgs) -> Result<DepositReport, String> {
+    use crate::analysis::deposit::{deposit, DepositParams};
     let reader = crate::output::h5md::H5mdReader::open(&a.file, &a.group)?;
     let frames = reader.frame_count();
     if frames == 0 {

@@ -1,6 +1,6 @@
 //! Documentation moves with code: every command and style the registries
-//! know has its page in docs/commands/ (fix and pair styles as
-//! `fix_<style>.md` and `pair_<style>.md`, with '/' written '_').
+//! know has its page in docs/commands/ (styles as `fix_<style>.md`,
+//! `pair_<style>.md`, `compute_<style>.md`, with '/' written '_').
 
 use std::path::Path;
 
@@ -29,5 +29,14 @@ fn every_command_and_style_has_a_page() {
             missing.push(format!("fix {}", f.name));
         }
     }
-    assert!(missing.is_empty(), "no docs/commands page for: {}", missing.join(", "));
+    for c in talus::styles::compute::registry::COMPUTE_STYLES {
+        if !page(&format!("compute_{}", c.name)) {
+            missing.push(format!("compute {}", c.name));
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "no docs/commands page for: {}",
+        missing.join(", ")
+    );
 }
