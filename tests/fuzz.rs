@@ -102,7 +102,9 @@ fn corpus() -> Vec<String> {
                 // mutated count (a lattice spacing, a step count) turns them
                 // into hour-long or memory-filling runs, not parser tests.
                 match std::fs::read_to_string(p) {
-                    Ok(text) if !text.contains("create_atoms") && !text.contains("run ") => out.push(text),
+                    Ok(text) if !text.contains("create_atoms") && !text.contains("run ") => {
+                        out.push(text)
+                    }
                     _ => {}
                 }
             }
