@@ -27,4 +27,5 @@ command -v cargo >/dev/null || { echo "setup: cargo not found; install Rust from
 # mpirun as root (containers, CI) and more ranks than cores.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1
-export TALUS="$ROOT/target/release/talus"
+TALUS_TARGET="${CARGO_TARGET_DIR:-$ROOT/target}"
+export TALUS="$TALUS_TARGET/release/talus"
