@@ -31,8 +31,11 @@ const L0: f64 = 0.09;
 const WIDTH: f64 = 0.04;
 const NWALL: usize = 3;
 const FLOOR: f64 = 0.5; // floor length, m
-/// At rest: rms speed of the grains below this (inputs/paper/README.md).
-const VSTOP: f64 = 0.02;
+/// At rest: rms speed of the loaded grains below 0.08 sqrt(g dx), the rule
+/// of inputs/paper/in.column_collapse (inputs/paper/README.md).
+fn vstop() -> f64 {
+    0.08 * (9.81 * DX).sqrt()
+}
 
 /// Adds a simple cubic lattice of `kind` atoms at the cell centres of the
 /// box `[lo, hi)` to group bit `bit`; returns how many.
@@ -179,27 +182,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .push(Box::new(SphGranularIntegrator::new("i", bit("grain")?)));
     engine.fixes.push(Box::new(DtSph::new("dt", bit("all")?)));
 
-    // Step until the rms speed of the grains on the floor is below VSTOP
+    // Step until the rms speed of the loaded grains is below the stop speed
     // (checked every 100 steps after the first 0.2 s), or 3 s.
     let started = std::time::Instant::now();
     engine.setup(&mut system)?;
-    // Grains that left the floor (a detached grain has no pressure, hence no
-    // friction, and slides off its end) fall freely: leave them out.
+    // rms speed of the loaded grains (p > 0): a grain that detached from the
+    // front has no pressure, hence no friction, and slides away or falls off
+    // the floor; it does not count.
     let rms = |s: &System| {
         let a = &s.atoms;
-        let (mut mv2, mut m) = (0.0, 0.0);
-        for i in (0..a.nlocal).filter(|&i| a.kind[i] == 1 && a.x[i].z > -wall) {
-            mv2 += a.mass[i] * a.v[i].norm_squared();
-            m += a.mass[i];
+        let (mut v2, mut n) = (0.0, 0);
+        for i in (0..a.nlocal).filter(|&i| a.kind[i] == 1 && a.pressure[i] > 0.0) {
+            v2 += a.v[i].norm_squared();
+            n += 1;
         }
-        (mv2 / m).sqrt()
+        if n > 0 {
+            (v2 / n as f64).sqrt()
+        } else {
+            0.0
+        }
     };
     loop {
         for _ in 0..100 {
             engine.step(&mut system)?;
         }
         let v = rms(&system);
-        if (system.time > 0.2 && v < VSTOP) || system.time > 3.0 {
+        if (system.time > 0.2 && v < vstop()) || system.time > 3.0 {
             println!(
                 "stopped at t = {:.3} s after {} steps (rms speed {v:.4} m/s), {:.1} s of wall time",
                 system.time,

@@ -16,6 +16,17 @@ pub struct CubicSpline {
     norm: f64,
 }
 
+/// `if c { a } else { b }` for two values already computed: the compiler
+/// emits a blend, not a branch.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    if c {
+        a
+    } else {
+        b
+    }
+}
+
 impl CubicSpline {
     /// A cubic spline with smoothing length `h > 0` for the given dimension.
     pub fn new(h: f64, dim: Dimension) -> Result<Self, ParamError> {
@@ -25,11 +36,34 @@ impl CubicSpline {
             Dimension::Two => 10.0 / (7.0 * PI * h * h),
             Dimension::Three => 1.0 / (PI * h * h * h),
         };
-        Ok(Self {
-            h,
-            inv_h: 1.0 / h,
-            norm,
-        })
+        let inv_h = 1.0 / h;
+        Ok(Self { h, inv_h, norm })
+    }
+
+    /// [`Kernel::w`] without branches, for neighbour loops whose pattern
+    /// of `q` the branch predictor cannot learn: both pieces of Eq. 12 are
+    /// evaluated with the same operations as `w` and one is selected, so
+    /// the result is `w(r)` bit for bit (and the loop vectorises).
+    #[inline(always)]
+    pub fn w_select(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        let inner = self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+        let t = 2.0 - q;
+        let outer = self.norm * 0.25 * t * t * t;
+        select(q < 1.0, inner, select(q < 2.0, outer, 0.0))
+    }
+
+    /// `(dW/dr)/r` without branches (both pieces of [`Kernel::dw_dr`]
+    /// evaluated and one selected, then divided by `r`; zero at `r = 0`),
+    /// so that `r_ab * grad_factor(r)` is [`Kernel::grad_w`] bit for bit.
+    #[inline(always)]
+    pub fn grad_factor(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        let inner = self.norm * self.inv_h * (-3.0 * q + 2.25 * q * q);
+        let t = 2.0 - q;
+        let outer = -self.norm * self.inv_h * 0.75 * t * t;
+        let dw = select(q < 1.0, inner, select(q < 2.0, outer, 0.0));
+        select(r > 0.0, dw / r, 0.0)
     }
 
     /// The normalisation constant `n_d` (units 1/length^d).
@@ -162,6 +196,25 @@ mod tests {
         for dim in DIMS {
             let k = CubicSpline::new(H, dim).unwrap();
             assert!(max_fd_error(&k) < 1e-8, "{dim:?}");
+        }
+    }
+
+    #[test]
+    fn branch_free_forms_are_eq12_bit_for_bit() {
+        // Same operations as w, dw_dr and grad_w, selected instead of
+        // branched: equal bits on a fine grid of q crossing both knots,
+        // the knots themselves, r = 0 and beyond the support.
+        for dim in DIMS {
+            let k = CubicSpline::new(H, dim).unwrap();
+            let mut radii: Vec<f64> = (0..=2500).map(|i| i as f64 * 1e-3 * H).collect();
+            radii.extend([H, 2.0 * H, 3.0 * H, 1e-300, (2.0 - 1e-15) * H]);
+            for r in radii {
+                assert_eq!(k.w_select(r).to_bits(), k.w(r).to_bits(), "{r}");
+                let r_ab = Vector3::new(0.6, -0.48, 0.64) * r;
+                let g = r_ab * k.grad_factor(r_ab.norm());
+                assert_eq!(g, k.grad_w(&r_ab, r_ab.norm()), "{r}");
+            }
+            assert_eq!(k.grad_factor(0.0), 0.0);
         }
     }
 

@@ -43,6 +43,32 @@ where
     (den.is_finite() && den > 0.0).then(|| num / den)
 }
 
+/// Eq. 14 when Eq. 13 has been summed already: its numerator
+/// `sum_b m_b W_ab` *is* `rhobar_a`, so only the denominator
+/// `m_a/rhobar_a W(0) + sum_b vbar_b W_ab` is summed, with
+/// `vbar_b = m_b/rhobar_b` given per neighbour (`neighbours` yields
+/// `(vbar_b, W_ab)`). Given the `W_ab` and order that gave `rhobar_a`, the
+/// result is [`shepard_density`]'s, bit for bit.
+#[inline]
+pub fn shepard_density_from_sum<K, I>(
+    kernel: &K,
+    m_a: f64,
+    rhobar_a: f64,
+    neighbours: I,
+) -> Option<f64>
+where
+    K: Kernel,
+    I: IntoIterator<Item = (f64, f64)>,
+{
+    let w0 = kernel.w(0.0);
+    let den = neighbours
+        .into_iter()
+        .fold(m_a / rhobar_a * w0, |den, (vbar_b, w_ab)| {
+            den + vbar_b * w_ab
+        });
+    (den.is_finite() && den > 0.0).then(|| rhobar_a / den)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -160,6 +186,34 @@ mod tests {
         assert!(
             rho > rhobar_a && rho >= lo && rho <= hi,
             "{lo} {rhobar_a} {rho} {hi}"
+        );
+    }
+
+    #[test]
+    fn shepard_from_sum_is_bitwise_shepard() {
+        // A compressed lattice with uneven masses and densities per
+        // neighbour: same W, same order, hence the same bits.
+        let dx = 0.97 * H / 1.2;
+        let k = kernel();
+        let nb: Vec<(f64, f64, f64)> = neighbour_distances(dx)
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| {
+                (
+                    1e-3 * (1.0 + 0.01 * i as f64),
+                    1500.0 + 3.0 * i as f64,
+                    k.w(r),
+                )
+            })
+            .collect();
+        let m_a = 1.3e-3;
+        let rhobar_a = summation_density(&k, m_a, nb.iter().map(|n| (n.0, n.2)));
+        let full = shepard_density(&k, m_a, rhobar_a, nb.iter().copied());
+        let fast = shepard_density_from_sum(&k, m_a, rhobar_a, nb.iter().map(|n| (n.0 / n.1, n.2)));
+        assert_eq!(full.map(f64::to_bits), fast.map(f64::to_bits));
+        assert_eq!(
+            shepard_density_from_sum(&k, 1.0, 0.0, std::iter::empty()),
+            None
         );
     }
 

@@ -121,6 +121,16 @@ impl FrictionLaw {
         dilatancy(tr_d, norm_d, self.eta, self.mu_ss(norm_d))
     }
 
+    /// `(mu, beta)`: Eq. 11 and the clamped Eq. 10 from one evaluation of
+    /// Eqs. 9 and 10 (the same numbers as [`FrictionLaw::mu`] and
+    /// [`FrictionLaw::beta`]).
+    #[inline]
+    pub fn mu_and_beta(&self, tr_d: f64, norm_d: f64) -> (f64, f64) {
+        let mu_ss = self.mu_ss(norm_d);
+        let beta = dilatancy(tr_d, norm_d, self.eta, mu_ss);
+        (if self.dilatancy { mu_ss + beta } else { mu_ss }, beta)
+    }
+
     /// Eq. 11: `mu_ss + beta` if dilatancy is on, else `mu_ss`.
     #[inline]
     pub fn mu(&self, tr_d: f64, norm_d: f64) -> f64 {
@@ -190,6 +200,15 @@ mod tests {
         assert_eq!(f.beta(f64::NAN, 0.35), 0.0);
         // Fast flow: the exp(1 - |D|/eta) factor kills beta.
         assert!(f.beta(10.0, 100.0) < 1e-120);
+    }
+
+    #[test]
+    fn mu_and_beta_agree_with_separate_calls() {
+        for law in [ex1(true), ex1(false)] {
+            for (tr, d) in [(0.1, 0.35), (-0.2, 3.0), (0.0, 0.0), (2.0, 0.35)] {
+                assert_eq!(law.mu_and_beta(tr, d), (law.mu(tr, d), law.beta(tr, d)));
+            }
+        }
     }
 
     #[test]

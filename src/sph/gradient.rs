@@ -17,6 +17,24 @@ pub fn velocity_gradient_term(
     (v_b - v_a) * grad_w_ab.transpose() * (m_b / rho_b)
 }
 
+/// Eq. 16 term added into `l` for the neighbour loop, with
+/// `V_b = m_b/rho_b` precomputed and `dv = v_b - v_a`: the operations of
+/// [`velocity_gradient_term`] (`(dv_i g_j) V_b`) added in place, so the
+/// same numbers, without a `Matrix3` temporary.
+#[inline(always)]
+pub fn add_velocity_gradient_term(
+    l: &mut Matrix3<f64>,
+    vol_b: f64,
+    dv: &Vector3<f64>,
+    grad_w_ab: &Vector3<f64>,
+) {
+    for j in 0..3 {
+        for i in 0..3 {
+            l[(i, j)] += dv[i] * grad_w_ab[j] * vol_b;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,6 +90,16 @@ mod tests {
         let s = StrainRate::from_velocity_gradient(&lattice_gradient(&a));
         assert!((s.norm / g - 1.0).abs() < 2.5e-2);
         assert!(s.trace.abs() < 1e-12 * g);
+    }
+
+    #[test]
+    fn accumulated_form_matches_term() {
+        let (va, vb) = (Vector3::new(0.3, -1.0, 2.0), Vector3::new(-0.7, 0.4, 1.1));
+        let g = Vector3::new(4.0, -5.0, 6.5);
+        let term = velocity_gradient_term(1.2e-3, 1530.0, &va, &vb, &g);
+        let mut l = Matrix3::zeros();
+        add_velocity_gradient_term(&mut l, 1.2e-3 / 1530.0, &(vb - va), &g);
+        assert_eq!(l, term);
     }
 
     #[test]

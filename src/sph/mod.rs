@@ -20,23 +20,25 @@ pub mod material;
 pub mod momentum;
 pub mod strain;
 pub mod stress;
+pub mod sym;
 pub mod timestep;
 pub mod viscosity;
 pub mod wall;
 
 pub use creep::{inclined_layer, steady_shear, SteadyShear};
 pub use cubic_spline::CubicSpline;
-pub use density::{shepard_density, summation_density};
+pub use density::{shepard_density, shepard_density_from_sum, summation_density};
 pub use eos::{GranularEos, DEFAULT_WALL_RHO0_FACTOR};
 pub use error::ParamError;
 pub use friction::{dilatancy, steady_friction, FrictionLaw, DEFAULT_ETA};
-pub use gradient::velocity_gradient_term;
+pub use gradient::{add_velocity_gradient_term, velocity_gradient_term};
 pub use kernel::{Dimension, Kernel};
 pub use lucy::Lucy;
 pub use material::{Material, MaterialState};
-pub use momentum::momentum_pair_term;
+pub use momentum::{momentum_pair_term, momentum_pair_term_sym};
 pub use strain::{strain_rate, strain_rate_norm, StrainRate};
-pub use stress::{default_epsilon, granular_stress, DEFAULT_EPS_FACTOR};
+pub use stress::{default_epsilon, granular_stress, granular_stress_sym, DEFAULT_EPS_FACTOR};
+pub use sym::Sym3;
 pub use timestep::{
     effective_viscosity, TimestepLimits, COURANT_FACTOR, FORCE_FACTOR, VISCOUS_FACTOR,
 };

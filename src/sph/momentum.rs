@@ -2,6 +2,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::sym::Sym3;
+
 /// One neighbour's contribution to the acceleration of `a`,
 /// `a_a += m_b (sigma_a/rho_a^2 + sigma_b/rho_b^2 - Pi_ab I) . grad_a W_ab`
 /// with `grad_a W_ab = dW/dr r_ab/r`, `r_ab = x_a - x_b`,
@@ -27,6 +29,23 @@ pub fn momentum_pair_term(
     let t = sigma_a / (rho_a * rho_a) + sigma_b / (rho_b * rho_b)
         - Matrix3::from_diagonal_element(pi_ab);
     (t * grad_w_ab) * m_b
+}
+
+/// [`momentum_pair_term`] for the neighbour loop: `s_a = sigma_a/rho_a^2`
+/// and `s_b = sigma_b/rho_b^2` precomputed per atom (symmetric, six
+/// components), `m_b ((s_a + s_b - Pi_ab I) . g)` with the operations of
+/// the `Matrix3` form in the same order, so the same numbers.
+/// `s_a + s_b` commutes exactly and the product is linear in `g`, so
+/// `m_a a_ab = -m_b a_ba` holds as before.
+#[inline(always)]
+pub fn momentum_pair_term_sym(
+    m_b: f64,
+    s_a: &Sym3,
+    s_b: &Sym3,
+    pi_ab: f64,
+    grad_w_ab: &Vector3<f64>,
+) -> Vector3<f64> {
+    s_a.add(s_b).shifted_dot(pi_ab, grad_w_ab) * m_b
 }
 
 #[cfg(test)]
@@ -86,6 +105,29 @@ mod tests {
             let (f_ab, f_ba) = pair_forces(
                 x, [Vector3::from(va), Vector3::from(vb)], m, rho, [sym(sa), sym(sb)], c);
             prop_assert!((f_ab + f_ba).norm() <= 1e-14 * f_ab.norm().max(f64::MIN_POSITIVE));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn symmetric_form_matches_matrix_form(
+            d in prop::array::uniform3(-0.013f64..0.013),
+            rho in prop::array::uniform2(1400.0f64..1700.0),
+            sa in prop::array::uniform6(-5e3f64..5e3),
+            sb in prop::array::uniform6(-5e3f64..5e3),
+            pi in 0.0f64..1.0,
+        ) {
+            // The same operations in the same order: the same bits.
+            let k = kernel();
+            let r_ab = Vector3::from(d);
+            let g = k.grad_w(&r_ab, r_ab.norm());
+            let (sig_a, sig_b) = (sym(sa), sym(sb));
+            let full = momentum_pair_term(1.5e-3, &sig_a, rho[0], &sig_b, rho[1], pi, &g);
+            let s_a = Sym3::from_upper(&sig_a).div(rho[0] * rho[0]);
+            let s_b = Sym3::from_upper(&sig_b).div(rho[1] * rho[1]);
+            let fast = momentum_pair_term_sym(1.5e-3, &s_a, &s_b, pi, &g);
+            prop_assert_eq!(full, fast);
+            prop_assert_eq!(momentum_pair_term_sym(1.5e-3, &s_b, &s_a, pi, &-g), -fast);
         }
     }
 

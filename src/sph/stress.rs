@@ -2,6 +2,8 @@
 
 use nalgebra::Matrix3;
 
+use super::sym::Sym3;
+
 /// `eps = EPS_FACTOR h^2` by default (section 3.3). The units do not match
 /// (`eps` is added to `|D|`, 1/s); it is the paper's numerical value and
 /// stays a settable parameter.
@@ -36,6 +38,39 @@ pub fn granular_stress(
     }
 }
 
+/// [`granular_stress`] on the six components of a symmetric `D`: the same
+/// operations, so the same numbers as the upper triangle of the `Matrix3`
+/// result.
+#[inline]
+pub fn granular_stress_sym(
+    p: f64,
+    mu: f64,
+    cohesion: f64,
+    d: &Sym3,
+    norm_d: f64,
+    eps: f64,
+) -> Sym3 {
+    let denom = norm_d + eps;
+    let k = if denom > 0.0 {
+        (mu * p + cohesion) / denom
+    } else {
+        return Sym3 {
+            xx: -p,
+            yy: -p,
+            zz: -p,
+            ..Sym3::default()
+        };
+    };
+    Sym3 {
+        xx: -p + d.xx * k,
+        yy: -p + d.yy * k,
+        zz: -p + d.zz * k,
+        xy: 0.0 + d.xy * k,
+        xz: 0.0 + d.xz * k,
+        yz: 0.0 + d.yz * k,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,6 +93,22 @@ mod tests {
             assert_eq!(sigma[(i, i)], -p);
         }
         assert_eq!(sigma[(0, 1)], 0.0);
+    }
+
+    #[test]
+    fn symmetric_form_is_the_same_numbers() {
+        let l = Matrix3::new(0.3, -1.2, 0.7, 2.0, -0.1, 0.4, -0.9, 1.5, 0.2);
+        let s = StrainRate::from_velocity_gradient(&l);
+        for (p, eps) in [(100.0, 1e-6), (0.0, 1e-6), (100.0, 0.0)] {
+            let full = granular_stress(p, 0.5, 1.0, &s.tensor, s.norm, eps);
+            let sym = granular_stress_sym(p, 0.5, 1.0, &Sym3::from_upper(&s.tensor), s.norm, eps);
+            assert_eq!(sym.to_matrix(), full);
+        }
+        let zero = Sym3::default();
+        assert_eq!(
+            granular_stress_sym(7.0, 0.5, 1.0, &zero, 0.0, 0.0).to_matrix(),
+            granular_stress(7.0, 0.5, 1.0, &Matrix3::zeros(), 0.0, 0.0)
+        );
     }
 
     #[test]

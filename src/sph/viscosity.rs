@@ -30,6 +30,18 @@ impl ArtificialViscosity {
         })
     }
 
+    /// The viscosity of a pair of types with coefficients `alpha_a`,
+    /// `alpha_b`: their mean, `0.5 (alpha_a + alpha_b)` (symmetric, so
+    /// `Pi_ab = Pi_ba`). Unchecked: for coefficients already validated by
+    /// [`ArtificialViscosity::new`].
+    #[inline(always)]
+    pub fn from_mean_alpha(alpha_a: f64, alpha_b: f64, h: f64) -> Self {
+        Self {
+            alpha: 0.5 * (alpha_a + alpha_b),
+            h,
+        }
+    }
+
     /// The coefficient `alpha`.
     pub fn alpha(&self) -> f64 {
         self.alpha
@@ -54,6 +66,32 @@ impl ArtificialViscosity {
         let rhobar = 0.5 * (rho_a + rho_b);
         let r2 = r_ab.norm_squared() + PAIR_REGULARISER * self.h * self.h;
         -self.alpha * self.h * cbar * vr / (rhobar * r2)
+    }
+
+    /// [`ArtificialViscosity::pi_ab`] for the neighbour loop, from
+    /// `vr = v_ab . r_ab` and `r2 = |r_ab|^2` (which the loop has already)
+    /// and without a branch, as the sign of `vr` is unpredictable: the
+    /// quotient is always formed (its denominator is positive) and `0.0`
+    /// selected instead for receding or sliding pairs. The same number as
+    /// `pi_ab` in every case (a NaN `vr` included).
+    #[inline(always)]
+    pub fn pi_branchless(
+        &self,
+        c_a: f64,
+        c_b: f64,
+        rho_a: f64,
+        rho_b: f64,
+        vr: f64,
+        r2: f64,
+    ) -> f64 {
+        let cbar = 0.5 * (c_a + c_b);
+        let rhobar = 0.5 * (rho_a + rho_b);
+        let r2 = r2 + PAIR_REGULARISER * self.h * self.h;
+        let q = -self.alpha * self.h * cbar * vr / (rhobar * r2);
+        // q * 1 + 0 = q; q * 0 + 0 = +0.0 (q < 0 would give -0.0 alone).
+        // A multiplication, not a select: a select would be compiled into a
+        // branch around the division, mispredicted for half of the pairs.
+        q * f64::from(u8::from(vr < 0.0 || vr.is_nan())) + 0.0
     }
 }
 
@@ -94,6 +132,31 @@ mod tests {
         assert_eq!(
             av.pi_ab(10.0, 10.0, 1550.0, 1550.0, &Vector3::new(0.0, 3.0, 0.0), &r),
             0.0
+        );
+    }
+
+    #[test]
+    fn branchless_form_is_the_same_numbers() {
+        // Same operations for approaching pairs (bit for bit); zero (of
+        // either sign) for receding or sliding ones; symmetric under the
+        // mean of two alphas.
+        let av = ArtificialViscosity::new(DEFAULT_ALPHA, 0.012).unwrap();
+        let r = Vector3::new(0.01, -0.002, 0.003);
+        for v in [
+            Vector3::new(-1.0, 0.2, 0.1),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 3.0, 2.0),
+        ] {
+            let full = av.pi_ab(10.0, 12.0, 1500.0, 1600.0, &v, &r);
+            let fast = av.pi_branchless(10.0, 12.0, 1500.0, 1600.0, v.dot(&r), r.norm_squared());
+            assert_eq!(fast.to_bits(), full.to_bits());
+        }
+        let ab = ArtificialViscosity::from_mean_alpha(0.004, 0.01, 0.012);
+        let ba = ArtificialViscosity::from_mean_alpha(0.01, 0.004, 0.012);
+        assert_eq!(ab, ba);
+        assert_eq!(
+            ab,
+            ArtificialViscosity::new(0.5 * (0.004 + 0.01), 0.012).unwrap()
         );
     }
 

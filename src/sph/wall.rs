@@ -5,6 +5,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::error::ParamError;
 use super::material::Material;
 use super::strain::StrainRate;
+use super::stress::granular_stress_sym;
+use super::sym::Sym3;
 
 /// Default cap on `chi` in Eq. 18 (section 3.4).
 pub const DEFAULT_CHI_MAX: f64 = 1.5;
@@ -118,6 +120,30 @@ impl Wall {
             WallStressMode::Weighted(w) => sigma_a * w + frictional() * (1.0 - w),
         }
     }
+
+    /// [`Wall::stress_seen`] on six components, with the wall particle's
+    /// pressure `p_b` given (the wall EOS at `rho_b`, which the pair style
+    /// has computed once per wall particle) and `d_a` the upper triangle of
+    /// `strain_a.tensor`. The same operations, so the same numbers.
+    #[inline]
+    pub fn stress_seen_sym(
+        &self,
+        sigma_a: &Sym3,
+        p_b: f64,
+        strain_a: &StrainRate,
+        d_a: &Sym3,
+    ) -> Sym3 {
+        let frictional = || {
+            let m = &self.material;
+            let mu = m.friction().mu(strain_a.trace, strain_a.norm);
+            granular_stress_sym(p_b, mu, m.cohesion(), d_a, strain_a.norm, m.eps())
+        };
+        match self.mode {
+            WallStressMode::NoSlip => *sigma_a,
+            WallStressMode::FrictionalSlip => frictional(),
+            WallStressMode::Weighted(w) => sigma_a.blend(w, &frictional(), 1.0 - w),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -188,6 +214,29 @@ mod tests {
         );
         let mix = wall(WallStressMode::Weighted(0.25)).stress_seen(&sigma_a, rho_b, &s);
         assert!((mix - (sigma_a * 0.25 + fr * 0.75)).norm() < 1e-12 * sigma_a.norm());
+    }
+
+    #[test]
+    fn symmetric_stress_seen_is_the_same_numbers() {
+        let s = shear(2.0);
+        let sigma_a = Matrix3::new(-900.0, 0.0, 400.0, 0.0, -900.0, 0.0, 400.0, 0.0, -900.0);
+        let rho_b = 1560.0;
+        for mode in [
+            WallStressMode::NoSlip,
+            WallStressMode::FrictionalSlip,
+            WallStressMode::Weighted(0.25),
+        ] {
+            let w = wall(mode);
+            let p_b = w.material().eos().pressure(rho_b);
+            let full = w.stress_seen(&sigma_a, rho_b, &s);
+            let sym = w.stress_seen_sym(
+                &Sym3::from_upper(&sigma_a),
+                p_b,
+                &s,
+                &Sym3::from_upper(&s.tensor),
+            );
+            assert_eq!(sym.to_matrix(), full, "{mode:?}");
+        }
     }
 
     #[test]

@@ -22,16 +22,17 @@
 use crate::comm::Fields;
 use crate::run::{ArgError, Pair, PairContext, RunError, WallTable};
 use crate::sph::{
-    default_epsilon, momentum_pair_term, shepard_density, summation_density,
-    velocity_gradient_term, ArtificialViscosity, CubicSpline, Dimension, FrictionLaw, GranularEos,
-    Kernel, Material, StrainRate, TimestepLimits, Wall, WallStressMode, DEFAULT_ALPHA,
-    DEFAULT_CHI_MAX, DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
+    add_velocity_gradient_term, default_epsilon, granular_stress, momentum_pair_term_sym,
+    shepard_density_from_sum, summation_density, ArtificialViscosity, CubicSpline, Dimension,
+    FrictionLaw, GranularEos, Kernel, Material, StrainRate, Sym3, TimestepLimits, Wall,
+    WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX, DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
 };
 use crate::system::atoms::Atoms;
 use crate::system::region::Region;
 use crate::system::System;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// How the wall stress mode is written in `pair_coeff`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,9 +105,13 @@ pub struct SphGranular {
     coeffs: Vec<TypeCoeffs>,
     kernel: Option<CubicSpline>,
     types: Vec<Option<TypeModel>>,
-    /// Artificial viscosity of each type pair, `ntypes x ntypes` (from 0).
-    av: Vec<ArtificialViscosity>,
     ntypes: usize,
+    /// The wall of each type by type number (index 0 unused), `None` for
+    /// interior types: one lookup per neighbour.
+    wall_of_type: Vec<Option<Wall>>,
+    /// The artificial-viscosity coefficient of each type by type number.
+    alpha_of_type: Vec<f64>,
+    scratch: Scratch,
 }
 
 impl SphGranular {
@@ -122,8 +127,10 @@ impl SphGranular {
             coeffs: Vec::new(),
             kernel: None,
             types: Vec::new(),
-            av: Vec::new(),
             ntypes: 0,
+            wall_of_type: Vec::new(),
+            alpha_of_type: Vec::new(),
+            scratch: Scratch::default(),
         })
     }
 
@@ -347,15 +354,225 @@ impl<'a> SurfaceDistances<'a> {
     }
 }
 
-/// Output of pass 2 for one atom.
+/// Values of one atom (local or halo) that the neighbour loops read for
+/// each neighbour, computed once per force evaluation from the forwarded
+/// density: a function of the atom's own fields, so the same on every rank
+/// and thread.
 #[derive(Clone, Copy, Debug, Default)]
-struct StressOut {
-    strain: Matrix3<f64>,
-    norm: f64,
-    pressure: f64,
-    mu: f64,
-    beta: f64,
-    stress: Matrix3<f64>,
+struct AtomAux {
+    /// Pass 1: `m/rhobar` (Eq. 14); passes 2-3: `m/rho` (Eq. 16).
+    vol: f64,
+    /// Sound speed with the floor at `rho0` (Eq. 17).
+    c: f64,
+    /// Whether the atom is a wall particle (Eq. 18 applies).
+    wall: bool,
+}
+
+/// Scratch kept by the style between the passes of one force evaluation
+/// (and reused by the next): one [`AtomAux`] per local and halo atom.
+#[derive(Default)]
+struct Scratch {
+    aux: Mutex<Vec<AtomAux>>,
+    /// Per local atom: which entries of its neighbour list lie within the
+    /// kernel support (bit `j` for entry `j`), found by pass 0 and reused
+    /// by passes 1-3 (positions do not change in between);
+    /// [`Pairs::RECOMPUTE`] for lists longer than 128.
+    support: Mutex<Vec<u128>>,
+    /// Pass 3: `sigma/rho^2` of every atom (Eq. 15).
+    s: Mutex<Vec<Sym3>>,
+}
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Scratch::default()
+    }
+}
+
+impl std::fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Scratch")
+    }
+}
+
+/// Local atoms per parallel task: a fixed split, large enough that rayon's
+/// scheduling costs little against ~80 neighbours per atom.
+const CHUNK: usize = 128;
+
+/// Pass 0's support mask of local atom `a` ([`Pairs::RECOMPUTE`] if pass
+/// 0 has not run on this list).
+#[inline]
+fn mask_of(support: &[u128], a: usize) -> u128 {
+    support.get(a).copied().unwrap_or(Pairs::RECOMPUTE)
+}
+
+/// The squared radius within which pairs are kept: the kernel support
+/// `(2h)^2` with a margin of 1e-9, so that every pair whose `W` or `dW/dr`
+/// is not zero (`q = r/h < 2` as [`Kernel::w`] rounds it) is kept; the few
+/// extra ones contribute exact zeros, as they do in a plain loop over the
+/// whole list.
+#[inline]
+fn support2(k: &CubicSpline) -> f64 {
+    k.support_radius() * k.support_radius() * (1.0 + 1e-9)
+}
+
+/// One atom's neighbours within the kernel support, in list order, as
+/// flat arrays (per thread, reused from atom to atom). The neighbour loops
+/// run in stages over these: the square roots and divisions of a whole
+/// list in loops that the compiler vectorises (the same correctly rounded
+/// operations, so the same numbers), then the sums in list order.
+#[derive(Default)]
+struct Pairs {
+    /// Neighbour index.
+    idx: Vec<u32>,
+    /// `r_ab` components.
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    dz: Vec<f64>,
+    /// `|r_ab|^2`.
+    r2: Vec<f64>,
+    /// Kernel value per pair: `W` (passes 0, 1) or `F = (dW/dr)/r`.
+    k: Vec<f64>,
+    /// Pairs held.
+    n: usize,
+}
+
+impl Pairs {
+    fn reserve(&mut self, len: usize) {
+        if self.idx.len() < len {
+            let len = len.next_power_of_two();
+            self.idx.resize(len, 0);
+            for v in [
+                &mut self.dx,
+                &mut self.dy,
+                &mut self.dz,
+                &mut self.r2,
+                &mut self.k,
+            ] {
+                v.resize(len, 0.0);
+            }
+        }
+    }
+
+    /// Keeps the neighbours of `list` with `|r_ab|^2 < support2`, storing
+    /// the index and `|r_ab|^2` (and `r_ab` when `with_r`). Branch-free
+    /// (every candidate is stored, the count advances on a hit): about a
+    /// third of a list lies in the skin, and which ones is not predictable.
+    #[inline(always)]
+    fn gather<const WITH_R: bool>(
+        &mut self,
+        list: &[u32],
+        x: &[Vector3<f64>],
+        xa: &Vector3<f64>,
+        support2: f64,
+    ) -> u128 {
+        let len = list.len();
+        self.reserve(len);
+        let (idx, dx, dy, dz, r2) = (
+            &mut self.idx[..len],
+            &mut self.dx[..len],
+            &mut self.dy[..len],
+            &mut self.dz[..len],
+            &mut self.r2[..len],
+        );
+        let mut n = 0;
+        let mut words = [0u64; 2];
+        for (c, chunk) in list.chunks(64).enumerate() {
+            let mut word = 0u64;
+            for (j, &b) in chunk.iter().enumerate() {
+                let d = xa - x[b as usize];
+                let d2 = d.norm_squared();
+                if n < len {
+                    idx[n] = b;
+                    r2[n] = d2;
+                    if WITH_R {
+                        dx[n] = d.x;
+                        dy[n] = d.y;
+                        dz[n] = d.z;
+                    }
+                }
+                let hit = d2 < support2;
+                word |= u64::from(hit) << j;
+                n += usize::from(hit);
+            }
+            if let Some(w) = words.get_mut(c) {
+                *w = word;
+            }
+        }
+        self.n = n;
+        if len <= 128 {
+            u128::from(words[0]) | (u128::from(words[1]) << 64)
+        } else {
+            Self::RECOMPUTE
+        }
+    }
+
+    /// A support mask that says "compare again" (any list may carry it).
+    const RECOMPUTE: u128 = u128::MAX;
+
+    /// [`Pairs::gather`] for a list whose support mask pass 0 found: the
+    /// same pairs in the same order, without testing every candidate.
+    #[inline(always)]
+    fn gather_masked<const WITH_R: bool>(
+        &mut self,
+        list: &[u32],
+        mask: u128,
+        x: &[Vector3<f64>],
+        xa: &Vector3<f64>,
+        support2: f64,
+    ) {
+        if mask == Self::RECOMPUTE || list.len() > 128 {
+            self.gather::<WITH_R>(list, x, xa, support2);
+            return;
+        }
+        let len = list.len();
+        self.reserve(len);
+        let (idx, dx, dy, dz, r2) = (
+            &mut self.idx[..len],
+            &mut self.dx[..len],
+            &mut self.dy[..len],
+            &mut self.dz[..len],
+            &mut self.r2[..len],
+        );
+        let mut n = 0;
+        for (base, word) in [(0usize, mask as u64), (64, (mask >> 64) as u64)] {
+            let mut m = word;
+            while m != 0 {
+                let j = base + m.trailing_zeros() as usize;
+                m &= m - 1;
+                let (Some(&b), true) = (list.get(j), n < len) else {
+                    break;
+                };
+                let d = xa - x[b as usize];
+                idx[n] = b;
+                r2[n] = d.norm_squared();
+                if WITH_R {
+                    dx[n] = d.x;
+                    dy[n] = d.y;
+                    dz[n] = d.z;
+                }
+                n += 1;
+            }
+        }
+        self.n = n;
+    }
+
+    /// `k = W(r)` for every pair (vectorised).
+    #[inline(always)]
+    fn kernel_values(&mut self, kern: &CubicSpline) {
+        let n = self.n;
+        for (k, &r2) in self.k[..n].iter_mut().zip(&self.r2[..n]) {
+            *k = kern.w_select(r2.sqrt());
+        }
+    }
+
+    /// `k = F(r) = (dW/dr)/r` for every pair (vectorised).
+    #[inline(always)]
+    fn gradient_factors(&mut self, kern: &CubicSpline) {
+        let n = self.n;
+        for (k, &r2) in self.k[..n].iter_mut().zip(&self.r2[..n]) {
+            *k = kern.grad_factor(r2.sqrt());
+        }
+    }
 }
 
 impl SphGranular {
@@ -371,9 +588,35 @@ impl SphGranular {
             .collect()
     }
 
+    /// The scratch, locked for one pass (uncontended: passes run one at a
+    /// time; the lock only gives `&self` passes somewhere to write).
+    fn aux(&self) -> std::sync::MutexGuard<'_, Vec<AtomAux>> {
+        self.scratch
+            .aux
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// The `sigma/rho^2` of pass 3, locked for the pass.
+    fn s_over_rho2(&self) -> std::sync::MutexGuard<'_, Vec<Sym3>> {
+        self.scratch
+            .s
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// The support masks of pass 0, locked for one pass.
+    fn support(&self) -> std::sync::MutexGuard<'_, Vec<u128>> {
+        self.scratch
+            .support
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
     fn pass_density_sum(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
+        let support2 = support2(&k);
         let Atoms {
             nlocal,
             x,
@@ -381,19 +624,26 @@ impl SphGranular {
             rho_sum,
             ..
         } = &mut *ctx.atoms;
-        let (x, mass) = (&*x, &*mass);
+        let na = x.len();
+        let (x, mass) = (&x[..na], &mass[..na]);
+        let mut support = self.support();
+        support.resize(*nlocal, Pairs::RECOMPUTE);
         rho_sum[..*nlocal]
             .par_iter_mut()
+            .zip(&mut support[..])
             .enumerate()
-            .for_each(|(a, out)| {
-                let xa = x[a];
+            .with_min_len(CHUNK)
+            .for_each_init(Pairs::default, |p, (a, (out, mask))| {
+                *mask = p.gather::<false>(nl.iter(a), x, &x[a], support2);
+                p.kernel_values(&k);
+                let n = p.n;
                 *out = summation_density(
                     &k,
                     mass[a],
-                    nl.iter(a).iter().map(|&b| {
-                        let b = b as usize;
-                        (mass[b], k.w((xa - x[b]).norm()))
-                    }),
+                    p.idx[..n]
+                        .iter()
+                        .zip(&p.k[..n])
+                        .map(|(&b, &w)| (mass[b as usize], w)),
                 );
             });
     }
@@ -401,6 +651,7 @@ impl SphGranular {
     fn pass_shepard(&self, ctx: &mut PairContext) -> Result<(), RunError> {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
+        let support2 = support2(&k);
         let Atoms {
             nlocal,
             x,
@@ -410,25 +661,39 @@ impl SphGranular {
             tag,
             ..
         } = &mut *ctx.atoms;
-        let (x, mass, rho_sum) = (&*x, &*mass, &*rho_sum);
+        let na = x.len();
+        let (x, mass, rho_sum) = (&x[..na], &mass[..na], &rho_sum[..na]);
+        let mut aux = self.aux();
+        aux.resize(na, AtomAux::default());
+        aux.par_iter_mut()
+            .zip(mass.par_iter().zip(rho_sum.par_iter()))
+            .with_min_len(4 * CHUNK)
+            .for_each(|(o, (m, r))| o.vol = m / r);
+        let aux = &aux[..na];
+        let support = self.support();
+        let support = &support[..];
         rho[..*nlocal]
             .par_iter_mut()
             .enumerate()
-            .for_each(|(a, out)| {
-                let xa = x[a];
-                *out = shepard_density(
+            .with_min_len(CHUNK)
+            .for_each_init(Pairs::default, |p, (a, out)| {
+                p.gather_masked::<false>(nl.iter(a), mask_of(support, a), x, &x[a], support2);
+                p.kernel_values(&k);
+                let n = p.n;
+                *out = shepard_density_from_sum(
                     &k,
                     mass[a],
                     rho_sum[a],
-                    nl.iter(a).iter().map(|&b| {
-                        let b = b as usize;
-                        (mass[b], rho_sum[b], k.w((xa - x[b]).norm()))
-                    }),
+                    p.idx[..n]
+                        .iter()
+                        .zip(&p.k[..n])
+                        .map(|(&b, &w)| (aux[b as usize].vol, w)),
                 )
                 .unwrap_or(f64::NAN);
             });
         let bad = (0..*nlocal)
             .into_par_iter()
+            .with_min_len(4 * CHUNK)
             .filter(|&a| !rho[a].is_finite())
             .min_by_key(|&a| tag[a]);
         match bad {
@@ -449,63 +714,130 @@ impl SphGranular {
         let nl = ctx.neighbors;
         let surfaces = Self::surfaces(ctx.regions, ctx.walls);
         let surfaces = &surfaces[..];
-        let atoms = &*ctx.atoms;
-        let n = atoms.nlocal;
-        let mut out: Vec<StressOut> = Vec::with_capacity(n);
-        (0..n)
+        let support2 = support2(&k);
+        let walls = &self.wall_of_type[..];
+        let Atoms {
+            nlocal,
+            x,
+            vest,
+            mass,
+            rho,
+            kind,
+            wall,
+            wall_dist,
+            wall_vel,
+            strain,
+            strain_rate,
+            pressure,
+            mu,
+            beta,
+            stress,
+            ..
+        } = &mut *ctx.atoms;
+        let n = *nlocal;
+        let na = x.len();
+        let (x, vest, mass, rho, kind, wall, wall_dist, wall_vel) = (
+            &x[..na],
+            &vest[..na],
+            &mass[..na],
+            &rho[..na],
+            &kind[..na],
+            &wall[..na],
+            &wall_dist[..na],
+            &wall_vel[..na],
+        );
+        // Per-atom values of every atom (halos have this step's rho).
+        let mut aux = self.aux();
+        aux.resize(na, AtomAux::default());
+        aux.par_iter_mut()
+            .enumerate()
+            .with_min_len(4 * CHUNK)
+            .for_each(|(i, o)| {
+                let r = rho[i];
+                let model = self.model(kind[i]);
+                *o = AtomAux {
+                    vol: mass[i] / r,
+                    c: model.material.eos().sound_speed(r),
+                    wall: model.wall.is_some(),
+                };
+            });
+        let aux = &aux[..na];
+        let support = self.support();
+        let support = &support[..];
+        (
+            &mut strain[..n],
+            &mut strain_rate[..n],
+            &mut pressure[..n],
+            &mut mu[..n],
+            &mut beta[..n],
+            &mut stress[..n],
+        )
             .into_par_iter()
-            .map(|a| {
-                let model = self.model(atoms.kind[a]);
-                let rho_a = atoms.rho[a];
-                if model.wall.is_some() {
-                    let p = model.material.eos().pressure(rho_a);
-                    return StressOut {
-                        pressure: p,
-                        stress: Matrix3::from_diagonal_element(-p),
-                        ..StressOut::default()
-                    };
-                }
-                let xa = atoms.x[a];
-                let va = atoms.vest[a];
-                let mut dist = SurfaceDistances::new(surfaces, xa);
-                let mut l = Matrix3::zeros();
-                for &b in nl.iter(a) {
-                    let b = b as usize;
-                    let r_ab = xa - atoms.x[b];
-                    let r = r_ab.norm();
-                    let g = k.grad_w(&r_ab, r);
-                    let vb = match self.model(atoms.kind[b]).wall {
-                        Some(wall) => wall.velocity_seen(
-                            &va,
-                            &atoms.wall_vel[b],
-                            dist.get(atoms.wall[b]),
-                            atoms.wall_dist[b],
-                        ),
-                        None => atoms.vest[b],
-                    };
-                    l += velocity_gradient_term(atoms.mass[b], atoms.rho[b], &va, &vb, &g);
-                }
-                let strain = StrainRate::from_velocity_gradient(&l);
-                let st = model.material.evaluate(rho_a, &strain);
-                StressOut {
-                    strain: strain.tensor,
-                    norm: strain.norm,
-                    pressure: st.pressure,
-                    mu: st.mu,
-                    beta: model.material.friction().beta(strain.trace, strain.norm),
-                    stress: st.stress,
-                }
-            })
-            .collect_into_vec(&mut out);
-        let atoms = &mut *ctx.atoms;
-        for (a, o) in out.into_iter().enumerate() {
-            atoms.strain[a] = o.strain;
-            atoms.strain_rate[a] = o.norm;
-            atoms.pressure[a] = o.pressure;
-            atoms.mu[a] = o.mu;
-            atoms.beta[a] = o.beta;
-            atoms.stress[a] = o.stress;
-        }
+            .enumerate()
+            .with_min_len(CHUNK)
+            .for_each_init(
+                Pairs::default,
+                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out))| {
+                    let model = self.model(kind[a]);
+                    let rho_a = rho[a];
+                    let material = &model.material;
+                    if model.wall.is_some() {
+                        let p = material.eos().pressure(rho_a);
+                        *d_out = Matrix3::zeros();
+                        *norm_out = 0.0;
+                        *p_out = p;
+                        *mu_out = 0.0;
+                        *beta_out = 0.0;
+                        *s_out = Matrix3::from_diagonal_element(-p);
+                        return;
+                    }
+                    let xa = x[a];
+                    let va = vest[a];
+                    let mut dist = SurfaceDistances::new(surfaces, xa);
+                    pairs.gather_masked::<true>(nl.iter(a), mask_of(support, a), x, &xa, support2);
+                    pairs.gradient_factors(&k);
+                    let m = pairs.n;
+                    let mut l = Matrix3::zeros();
+                    for ((((&b, &f), &dx), &dy), &dz) in pairs.idx[..m]
+                        .iter()
+                        .zip(&pairs.k[..m])
+                        .zip(&pairs.dx[..m])
+                        .zip(&pairs.dy[..m])
+                        .zip(&pairs.dz[..m])
+                    {
+                        let b = b as usize;
+                        let aux_b = &aux[b];
+                        let vb = if aux_b.wall {
+                            {
+                                let w = walls[kind[b] as usize]
+                                    .as_ref()
+                                    .expect("a wall particle has a wall type");
+                                w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b])
+                            }
+                        } else {
+                            vest[b]
+                        };
+                        let g = Vector3::new(dx * f, dy * f, dz * f);
+                        add_velocity_gradient_term(&mut l, aux_b.vol, &(vb - va), &g);
+                    }
+                    let strain = StrainRate::from_velocity_gradient(&l);
+                    let p = material.eos().pressure(rho_a);
+                    let (mu, beta) = material.friction().mu_and_beta(strain.trace, strain.norm);
+                    *s_out = granular_stress(
+                        p,
+                        mu,
+                        material.cohesion(),
+                        &strain.tensor,
+                        strain.norm,
+                        material.eps(),
+                    );
+                    *d_out = strain.tensor;
+                    *norm_out = strain.norm;
+                    *p_out = p;
+                    *mu_out = mu;
+                    *beta_out = beta;
+                },
+            );
     }
 
     fn pass_force(&self, ctx: &mut PairContext) {
@@ -513,13 +845,17 @@ impl SphGranular {
         let nl = ctx.neighbors;
         let surfaces = Self::surfaces(ctx.regions, ctx.walls);
         let surfaces = &surfaces[..];
-        let nt = self.ntypes;
+        let support2 = support2(&k);
+        let walls = &self.wall_of_type[..];
+        let h = self.h;
+        let alpha_of_type = &self.alpha_of_type[..];
         let Atoms {
             nlocal,
             x,
             vest,
             mass,
             rho,
+            pressure,
             stress,
             strain,
             strain_rate,
@@ -530,69 +866,103 @@ impl SphGranular {
             f,
             ..
         } = &mut *ctx.atoms;
-        let (x, vest, mass, rho, stress, strain, strain_rate, kind, wall, wall_dist, wall_vel) = (
-            &*x,
-            &*vest,
-            &*mass,
-            &*rho,
-            &*stress,
-            &*strain,
-            &*strain_rate,
-            &*kind,
-            &*wall,
-            &*wall_dist,
-            &*wall_vel,
+        let na = x.len();
+        let (x, vest, mass, rho, pressure, stress, kind, wall, wall_dist, wall_vel) = (
+            &x[..na],
+            &vest[..na],
+            &mass[..na],
+            &rho[..na],
+            &pressure[..na],
+            &stress[..na],
+            &kind[..na],
+            &wall[..na],
+            &wall_dist[..na],
+            &wall_vel[..na],
         );
-        // Sound speed of every atom (local and halo) once, not once per pair.
-        let mut sound = Vec::with_capacity(rho.len());
-        (0..rho.len())
-            .into_par_iter()
-            .map(|i| self.model(kind[i]).material.eos().sound_speed(rho[i]))
-            .collect_into_vec(&mut sound);
-        let sound = &sound[..];
+        let (strain, strain_rate) = (&*strain, &*strain_rate);
+        // Sound speeds and 1/rho^2 from pass 2 (rho has not changed since).
+        let aux = self.aux();
+        let aux = &aux[..na];
+        let support = self.support();
+        let support = &support[..];
+        // sigma/rho^2 of every atom once (halos have this step's stress),
+        // with the divisions of the Matrix3 form.
+        let mut s_all = self.s_over_rho2();
+        s_all.resize(na, Sym3::default());
+        s_all
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4 * CHUNK)
+            .for_each(|(i, o)| {
+                let r = rho[i];
+                *o = Sym3::from_upper(&stress[i]).div(r * r);
+            });
+        let s_all = &s_all[..na];
         f[..*nlocal]
             .par_iter_mut()
             .enumerate()
-            .for_each(|(a, out)| {
+            .with_min_len(CHUNK)
+            .for_each_init(Pairs::default, |pairs, (a, out)| {
                 let ta = kind[a];
-                let model = self.model(ta);
-                if model.wall.is_some() {
+                if walls[ta as usize].is_some() {
                     return;
                 }
                 let xa = x[a];
                 let va = vest[a];
                 let rho_a = rho[a];
-                let sigma_a = stress[a];
-                let c_a = sound[a];
+                let aux_a = aux[a];
+                let alpha_a = alpha_of_type[ta as usize];
+                let sigma_a = Sym3::from_upper(&stress[a]);
+                let s_a = s_all[a];
                 let strain_a = StrainRate {
                     tensor: strain[a],
                     norm: strain_rate[a],
                     trace: strain[a].trace(),
                 };
+                let d_a = Sym3::from_upper(&strain[a]);
                 let mut dist = SurfaceDistances::new(surfaces, xa);
+                pairs.gather_masked::<true>(nl.iter(a), mask_of(support, a), x, &xa, support2);
+                pairs.gradient_factors(&k);
+                let n = pairs.n;
+                let Pairs {
+                    idx,
+                    dx,
+                    dy,
+                    dz,
+                    r2,
+                    k: kf,
+                    ..
+                } = pairs;
+                let (idx, dx, dy, dz, r2, kf) =
+                    (&idx[..n], &dx[..n], &dy[..n], &dz[..n], &r2[..n], &kf[..n]);
                 let mut acc = Vector3::zeros();
-                for &b in nl.iter(a) {
-                    let b = b as usize;
-                    let r_ab = xa - x[b];
-                    let r = r_ab.norm();
-                    let g = k.grad_w(&r_ab, r);
-                    if g == Vector3::zeros() {
-                        continue;
-                    }
-                    let tb = kind[b];
-                    let model_b = self.model(tb);
-                    let rho_b = rho[b];
-                    let (vb, sigma_b) = match model_b.wall {
-                        Some(w) => (
+                for i in 0..n {
+                    let b = idx[i] as usize;
+                    let aux_b = &aux[b];
+                    let (vb, s_b) = if aux_b.wall {
+                        let tb = kind[b] as usize;
+                        let w = walls[tb].as_ref().expect("a wall particle has a wall type");
+                        let sigma_b = w.stress_seen_sym(&sigma_a, pressure[b], &strain_a, &d_a);
+                        (
                             w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b]),
-                            w.stress_seen(&sigma_a, rho_b, &strain_a),
-                        ),
-                        None => (vest[b], stress[b]),
+                            sigma_b.div(rho[b] * rho[b]),
+                        )
+                    } else {
+                        (vest[b], s_all[b])
                     };
-                    let c_b = sound[b];
-                    let av = &self.av[(ta as usize - 1) * nt + tb as usize - 1];
-                    let pi = av.pi_ab(c_a, c_b, rho_a, rho_b, &(va - vb), &r_ab);
-                    acc += momentum_pair_term(mass[b], &sigma_a, rho_a, &sigma_b, rho_b, pi, &g);
+                    // Eq. 17 with the mean alpha of the two types, as in
+                    // the per-type-pair table built by `init`.
+                    let av = ArtificialViscosity::from_mean_alpha(
+                        alpha_a,
+                        alpha_of_type[kind[b] as usize],
+                        h,
+                    );
+                    let v_ab = va - vb;
+                    let vr = v_ab.x * dx[i] + v_ab.y * dy[i] + v_ab.z * dz[i];
+                    let pi = av.pi_branchless(aux_a.c, aux_b.c, rho_a, rho[b], vr, r2[i]);
+                    let f = kf[i];
+                    let g = Vector3::new(dx[i] * f, dy[i] * f, dz[i] * f);
+                    acc += momentum_pair_term_sym(mass[b], &s_a, &s_b, pi, &g);
                 }
                 *out += acc * mass[a];
             });
@@ -669,19 +1039,16 @@ impl Pair for SphGranular {
                 None => {}
             }
         }
-        // Artificial viscosity per type pair: the mean of the two alphas.
-        self.av.clear();
-        for ta in 0..self.ntypes {
-            for tb in 0..self.ntypes {
-                let alpha = match (&self.types[ta], &self.types[tb]) {
-                    (Some(a), Some(b)) => 0.5 * (a.alpha + b.alpha),
-                    _ => 0.0,
-                };
-                self.av.push(
-                    ArtificialViscosity::new(alpha, self.h).map_err(|e| setup(e.to_string()))?,
-                );
-            }
-        }
+        self.wall_of_type = std::iter::once(None)
+            .chain(self.types.iter().map(|t| t.as_ref().and_then(|m| m.wall)))
+            .collect();
+        self.alpha_of_type = std::iter::once(0.0)
+            .chain(
+                self.types
+                    .iter()
+                    .map(|t| t.as_ref().map_or(0.0, |m| m.alpha)),
+            )
+            .collect();
         // Every wall particle must lie on a registered wall surface.
         let n_walls = walls.regions.len() as u32;
         let orphan = (0..atoms.nlocal)
