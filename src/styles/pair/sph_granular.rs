@@ -18,6 +18,16 @@
 //! 3. interior atoms: acceleration (Eq. 15 corrected, artificial viscosity
 //!    Eq. 17; wall neighbours with the stress of their stress mode), stored
 //!    as force `m a`. Wall atoms get no force from the pair style.
+//!
+//! The neighbour loops do the arithmetic of the `src/sph` functions in the
+//! same order (so the results are those of a plain loop calling them, bit
+//! for bit), but: per-atom values (`m/rho`, sound speed, `sigma/rho^2`)
+//! once per force evaluation, for local and halo atoms alike; for each
+//! atom, the neighbours within the kernel support gathered first and their
+//! kernel values computed in one vectorised loop; pass 0 records which list
+//! entries are within the support, and passes 1-3 visit only those. The
+//! scratch lives in the style (`Scratch`) and is reused from step to step
+//! (`docs/performance.md`, "Granular pair style").
 
 use crate::comm::Fields;
 use crate::run::{ArgError, Pair, PairContext, RunError, WallTable};
