@@ -85,6 +85,25 @@ pub fn require_no_box(sim: &Simulation, args: &Args) -> Result<()> {
     Ok(())
 }
 
+/// The error for an unknown style name at argument `i` (`kind`: fix,
+/// compute, ...), listing the known ones and the closest.
+pub fn unknown_style<'a>(
+    args: &Args,
+    i: usize,
+    kind: &str,
+    names: impl Iterator<Item = &'a str>,
+) -> Diagnostic {
+    let names: Vec<&str> = names.collect();
+    let style = args.text(i).unwrap_or("");
+    let mut e = args
+        .error_at(i, format!("unknown {kind} style '{style}'"))
+        .expected(format!("one of {}", names.join(", ")));
+    if let Some(h) = did_you_mean(style, names.iter().copied()) {
+        e = e.hint(h);
+    }
+    e
+}
+
 /// The mask bit of the group named by argument `i`.
 pub fn group_bit(sim: &Simulation, args: &Args, i: usize) -> Result<u32> {
     let name = args.str(i, "a group ID")?;

@@ -4,6 +4,7 @@
 use super::args::Args;
 use super::monitor::SimDefined;
 use super::CommandEntry;
+use crate::commands::atom_util::{group_bit, unknown_style};
 use crate::input::diagnostics::Result;
 use crate::input::format::NumberFormat;
 use crate::input::suggest::did_you_mean;
@@ -66,26 +67,10 @@ fn compute(sim: &mut Simulation, args: &Args) -> Result<()> {
             .hint(format!("delete it first with 'uncompute {id}'")));
     }
     let group = args.str(1, "a group")?.to_string();
-    let Some(groupbit) = sim.system.groups.bit(&group) else {
-        let mut e = args.error_at(1, format!("group '{group}' does not exist"));
-        if let Some(h) = did_you_mean(&group, sim.system.groups.names()) {
-            e = e.hint(h);
-        }
-        return Err(e);
-    };
+    let groupbit = group_bit(sim, args, 1)?;
     let style = args.str(2, "a compute style")?;
-    let Some(entry) = compute_registry::find(style) else {
-        let mut e = args
-            .error_at(2, format!("unknown compute style '{style}'"))
-            .expected(format!(
-                "one of {}",
-                compute_registry::names().collect::<Vec<_>>().join(", ")
-            ));
-        if let Some(h) = did_you_mean(style, compute_registry::names()) {
-            e = e.hint(h);
-        }
-        return Err(e);
-    };
+    let entry = compute_registry::find(style)
+        .ok_or_else(|| unknown_style(args, 2, "compute", compute_registry::names()))?;
     let made = {
         let defined = SimDefined {
             engine: &sim.engine,

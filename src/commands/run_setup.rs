@@ -4,6 +4,7 @@
 
 use super::args::Args;
 use super::CommandEntry;
+use crate::commands::atom_util::{group_bit, unknown_style};
 use crate::input::diagnostics::{Diagnostic, Result};
 use crate::input::suggest::did_you_mean;
 use crate::neighbor::RebuildPolicy;
@@ -181,26 +182,10 @@ fn fix(sim: &mut Simulation, args: &Args) -> Result<()> {
         ));
     }
     let group = args.str(1, "a group")?.to_string();
-    let Some(groupbit) = sim.system.groups.bit(&group) else {
-        let mut e = args.error_at(1, format!("group '{group}' does not exist"));
-        if let Some(h) = did_you_mean(&group, sim.system.groups.names()) {
-            e = e.hint(h);
-        }
-        return Err(e);
-    };
+    let groupbit = group_bit(sim, args, 1)?;
     let style = args.str(2, "a fix style")?;
-    let Some(entry) = fix_registry::find(style) else {
-        let mut e = args
-            .error_at(2, format!("unknown fix style '{style}'"))
-            .expected(format!(
-                "one of {}",
-                fix_registry::names().collect::<Vec<_>>().join(", ")
-            ));
-        if let Some(h) = did_you_mean(style, fix_registry::names()) {
-            e = e.hint(h);
-        }
-        return Err(e);
-    };
+    let entry = fix_registry::find(style)
+        .ok_or_else(|| unknown_style(args, 2, "fix", fix_registry::names()))?;
     let existing = sim.engine.fixes.iter().position(|f| f.id() == id);
     if let Some(k) = existing {
         if sim.engine.fixes[k].style() != entry.name {
