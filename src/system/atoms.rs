@@ -9,6 +9,39 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// Expands `$m!(field, ...)` with every per-atom array of [`Atoms`], so that
+/// copying, truncating and permuting cannot forget a field.
+macro_rules! per_atom_fields {
+    ($m:ident) => {
+        $m!(
+            tag,
+            kind,
+            mask,
+            x,
+            v,
+            vest,
+            f,
+            image,
+            mass,
+            rho,
+            drho,
+            esph,
+            desph,
+            cv,
+            rho_sum,
+            pressure,
+            strain_rate,
+            mu,
+            beta,
+            stress,
+            strain,
+            wall,
+            wall_dist,
+            wall_vel
+        )
+    };
+}
+
 /// The per-atom arrays.
 #[derive(Debug, Clone, Default)]
 pub struct Atoms {
@@ -162,32 +195,7 @@ impl Atoms {
         macro_rules! copy {
             ($($f:ident),*) => { $( self.$f[dst] = self.$f[src]; )* };
         }
-        copy!(
-            tag,
-            kind,
-            mask,
-            x,
-            v,
-            vest,
-            f,
-            image,
-            mass,
-            rho,
-            drho,
-            esph,
-            desph,
-            cv,
-            rho_sum,
-            pressure,
-            strain_rate,
-            mu,
-            beta,
-            stress,
-            strain,
-            wall,
-            wall_dist,
-            wall_vel
-        );
+        per_atom_fields!(copy);
     }
 
     /// Drops every halo atom.
@@ -199,32 +207,7 @@ impl Atoms {
         macro_rules! cut {
             ($($f:ident),*) => { $( self.$f.truncate(n); )* };
         }
-        cut!(
-            tag,
-            kind,
-            mask,
-            x,
-            v,
-            vest,
-            f,
-            image,
-            mass,
-            rho,
-            drho,
-            esph,
-            desph,
-            cv,
-            rho_sum,
-            pressure,
-            strain_rate,
-            mu,
-            beta,
-            stress,
-            strain,
-            wall,
-            wall_dist,
-            wall_vel
-        );
+        per_atom_fields!(cut);
     }
 
     /// Removes the local atoms for which `remove` is true (halo atoms must be
@@ -252,32 +235,7 @@ impl Atoms {
                 self.$f = perm.iter().map(|&p| old[p as usize]).collect(); )* };
         }
         self.truncate_halo();
-        perm!(
-            tag,
-            kind,
-            mask,
-            x,
-            v,
-            vest,
-            f,
-            image,
-            mass,
-            rho,
-            drho,
-            esph,
-            desph,
-            cv,
-            rho_sum,
-            pressure,
-            strain_rate,
-            mu,
-            beta,
-            stress,
-            strain,
-            wall,
-            wall_dist,
-            wall_vel
-        );
+        per_atom_fields!(perm);
     }
 
     /// The largest tag of the local atoms (0 when there are none).
