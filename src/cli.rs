@@ -223,6 +223,17 @@ fn read_input(cl: &CommandLine, console: &mut Console) -> Result<std::sync::Arc<
     Ok(SourceFile::new(name, &text))
 }
 
+/// Worker threads per rank when `-nt` is not given: the cores divided
+/// among the ranks of this node, so that ranks x threads never exceed them.
+pub fn default_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    #[cfg(feature = "mpi")]
+    let local = crate::comm::mpi::local_ranks().unwrap_or(1).max(1);
+    #[cfg(not(feature = "mpi"))]
+    let local = 1;
+    (cores / local).max(1)
+}
+
 /// Stack of the interpreter thread: formulas and variables nest (within
 /// their limits) deeper than a default 8 MiB main stack allows.
 const INTERPRETER_STACK: usize = 512 << 20;
@@ -260,6 +271,22 @@ fn interpret(args: &[String]) -> i32 {
         print!("{}", help_text());
         return 0;
     }
+    #[cfg(feature = "mpi")]
+    let _universe = match crate::comm::mpi::init_from_launcher() {
+        Ok(u) => u,
+        Err(m) => {
+            eprint!("{}", Diagnostic::new(m));
+            return 1;
+        }
+    };
+    let (rank, ranks) = {
+        let c = crate::comm::world_comm([None; 3]);
+        (c.rank(), c.size())
+    };
+    let mut cl = cl;
+    if cl.options.threads == 0 {
+        cl.options.threads = default_threads();
+    }
     let screen = match open_screen(&cl.screen) {
         Ok(s) => s,
         Err(e) => {
@@ -269,6 +296,7 @@ fn interpret(args: &[String]) -> i32 {
     };
     let mut console = Console::new(screen);
     console.echo = cl.echo;
+    console.writer = rank == 0;
     if let Some(path) = &cl.log {
         if let Err(err) = console.open_log(path, false) {
             eprint!(
@@ -281,6 +309,12 @@ fn interpret(args: &[String]) -> i32 {
     let mut sim = Simulation::new(console, cl.options.clone());
     sim.console
         .line(&format!("talus ({})", env!("CARGO_PKG_VERSION")));
+    sim.console.line(&format!(
+        "  {ranks} MPI rank{} x {} thread{} per rank",
+        if ranks == 1 { "" } else { "s" },
+        cl.options.threads,
+        if cl.options.threads == 1 { "" } else { "s" }
+    ));
     let status = run(&mut sim, &cl);
     let secs = sim.started.elapsed().as_secs();
     sim.console.line(&format!(
@@ -310,7 +344,7 @@ fn run(sim: &mut Simulation, cl: &CommandLine) -> i32 {
             sim.console.log_line(text.trim_end());
             if cl.screen == Sink::Stdout {
                 sim.console.screen_line(text.trim_end());
-            } else {
+            } else if sim.console.writer {
                 eprint!("{text}");
             }
             1

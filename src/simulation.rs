@@ -59,7 +59,7 @@ pub struct Simulation {
 impl Simulation {
     /// A fresh simulation writing to `console`.
     pub fn new(console: Console, options: Options) -> Self {
-        Self {
+        let mut sim = Self {
             vars: Variables::default(),
             console,
             script: Script::default(),
@@ -72,13 +72,75 @@ impl Simulation {
             commands_executed: 0,
             execute_depth: 0,
             rngs: FormulaRngs::new(0),
+        };
+        sim.engine.comm = crate::comm::world_comm([None; 3]);
+        sim
+    }
+
+    /// This rank and the number of ranks.
+    pub fn rank_size(&self) -> (usize, usize) {
+        (self.engine.comm.rank(), self.engine.comm.size())
+    }
+
+    /// Collective agreement on the outcome of a command (every rank calls
+    /// it after every command, in the same order): if any rank failed, all
+    /// return an error. Rank 0 returns the one to show: that of the lowest
+    /// rank with a first-hand error, named by its rank unless every rank
+    /// failed alike; the other ranks return a secondary error.
+    pub fn agree(&mut self, result: Result<()>) -> Result<()> {
+        let (rank, size) = self.rank_size();
+        if size == 1 {
+            return result;
         }
+        let status = match &result {
+            Ok(()) => 0.0,
+            Err(e) if e.secondary => 1.0,
+            Err(_) => 2.0,
+        };
+        let statuses = self.engine.comm.allgather(&[status]);
+        if statuses.iter().all(|&s| s == 0.0) {
+            return result;
+        }
+        let first = statuses
+            .iter()
+            .position(|&s| s == 2.0)
+            .or_else(|| statuses.iter().position(|&s| s == 1.0))
+            .unwrap_or(0);
+        let everywhere = statuses.iter().all(|&s| s == 2.0);
+        let text = match (&result, rank == first) {
+            (Err(e), true) => {
+                let mut e = self.with_chain(e.clone());
+                if !everywhere {
+                    e.rank = Some(rank as i32);
+                }
+                e.to_string()
+            }
+            _ => String::new(),
+        };
+        let bytes: Vec<f64> = text.bytes().map(f64::from).collect();
+        let all = self.engine.comm.allgather(&bytes);
+        if rank != 0 {
+            return Err(Diagnostic {
+                secondary: true,
+                ..result.err().unwrap_or_default()
+            });
+        }
+        if first == 0 {
+            return result;
+        }
+        let text: Vec<u8> = all.iter().map(|&b| b as u8).collect();
+        Err(Diagnostic {
+            rendered: Some(String::from_utf8_lossy(&text).into_owned()),
+            secondary: true,
+            ..Diagnostic::new("a command failed on another rank")
+        })
     }
 
     /// Resets everything but the variables and the output settings (`clear`).
     pub fn clear(&mut self) {
         self.system = System::default();
         self.engine = Engine::default();
+        self.engine.comm = crate::comm::world_comm([None; 3]);
     }
 
     /// Reads and executes `file` to its end (or until `quit`).
@@ -197,12 +259,13 @@ impl Simulation {
             ));
         }
         let args = Args::new(words, entry.usage);
-        (entry.run)(self, &args).map_err(|e| {
+        let result = (entry.run)(self, &args).map_err(|e| {
             e.in_command(entry.name).hint_if_none(format!(
                 "see docs/commands/{}.md",
                 entry.name.replace('/', "_")
             ))
-        })
+        });
+        self.agree(result)
     }
 
     /// Substitutes `$` references inside a quoted argument (quotes and `#`

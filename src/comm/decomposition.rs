@@ -55,6 +55,10 @@ pub struct Decomposition {
     hi: Vector3<f64>,
     sublo: Vector3<f64>,
     subhi: Vector3<f64>,
+    /// Per dimension, the cut positions as fractions of the box length
+    /// (`grid[d] + 1` values from 0 to 1; LAMMPS `xsplit`); uniform unless
+    /// a `balance` moved them.
+    splits: [Vec<f64>; 3],
 }
 
 impl Decomposition {
@@ -93,9 +97,42 @@ impl Decomposition {
             hi,
             sublo: lo,
             subhi: hi,
+            splits: grid.map(uniform_splits),
         };
         d.set_sub_box();
         Ok(d)
+    }
+
+    /// The same grid with the cuts at `splits` (fractions of the box
+    /// length, `grid[d] + 1` increasing values from 0 to 1 per dimension).
+    pub fn with_splits(mut self, splits: &[Vec<f64>; 3]) -> Result<Self, CommError> {
+        for d in 0..3 {
+            let s = &splits[d];
+            let ok = s.len() == self.grid[d] + 1
+                && s.first() == Some(&0.0)
+                && s.last() == Some(&1.0)
+                && s.windows(2).all(|w| w[0] < w[1]);
+            if !ok {
+                return Err(CommError::Decomposition(format!(
+                    "cuts {s:?} do not split {} ranks along {}",
+                    self.grid[d],
+                    ["x", "y", "z"][d]
+                )));
+            }
+        }
+        self.splits = splits.clone();
+        self.set_sub_box();
+        Ok(self)
+    }
+
+    /// The cut positions (fractions of the box length) per dimension.
+    pub fn splits(&self) -> &[Vec<f64>; 3] {
+        &self.splits
+    }
+
+    /// Periodicity per dimension.
+    pub fn periodic(&self) -> [bool; 3] {
+        self.periodic
     }
 
     /// The 1-rank decomposition: the sub-box is the box.
@@ -105,9 +142,11 @@ impl Decomposition {
 
     /// A grid for `size` ranks that minimises the surface of the sub-boxes
     /// (LAMMPS's default `processors * * *`); 2D grids have one rank in z.
-    pub fn grid_for(size: usize, domain: &Domain) -> [usize; 3] {
+    /// `fixed` holds the counts the `processors` command set (`None` for
+    /// `*`); `None` when no grid fits them.
+    pub fn grid_for(size: usize, domain: &Domain, fixed: [Option<usize>; 3]) -> Option<[usize; 3]> {
         let l = domain.lengths();
-        let mut best = ([size, 1, 1], f64::INFINITY);
+        let mut best: (Option<[usize; 3]>, f64) = (None, f64::INFINITY);
         for px in 1..=size {
             if !size.is_multiple_of(px) {
                 continue;
@@ -120,6 +159,13 @@ impl Decomposition {
                 if domain.dimension() == 2 && pz != 1 {
                     continue;
                 }
+                let fits = [px, py, pz]
+                    .iter()
+                    .zip(&fixed)
+                    .all(|(&p, f)| f.is_none_or(|f| f == p));
+                if !fits {
+                    continue;
+                }
                 let (sx, sy, sz) = (l.x / px as f64, l.y / py as f64, l.z / pz as f64);
                 let area = if domain.dimension() == 2 {
                     sx + sy
@@ -127,7 +173,7 @@ impl Decomposition {
                     sx * sy + sy * sz + sx * sz
                 };
                 if area < best.1 {
-                    best = ([px, py, pz], area);
+                    best = (Some([px, py, pz]), area);
                 }
             }
         }
@@ -136,18 +182,81 @@ impl Decomposition {
 
     fn set_sub_box(&mut self) {
         for d in 0..3 {
-            let (p, c) = (self.grid[d] as f64, self.coords[d] as f64);
-            let len = self.hi[d] - self.lo[d];
-            self.sublo[d] = if self.coords[d] == 0 {
-                self.lo[d]
+            self.sublo[d] = self.edge(d, self.coords[d]);
+            self.subhi[d] = self.edge(d, self.coords[d] + 1);
+        }
+    }
+
+    /// The lower edge of grid slice `c` in `dim` (`c` from 0 to the ranks
+    /// in `dim`), computed exactly as the sub-boxes are.
+    fn edge(&self, dim: usize, c: usize) -> f64 {
+        let p = self.grid[dim];
+        if c == 0 {
+            self.lo[dim]
+        } else if c == p {
+            self.hi[dim]
+        } else {
+            self.lo[dim] + (self.hi[dim] - self.lo[dim]) * self.splits[dim][c]
+        }
+    }
+
+    /// The grid coordinate in `dim` of the rank that owns coordinate `x`:
+    /// slice `c` holds `edge(c) <= x < edge(c + 1)`; the first and last
+    /// slices also hold whatever lies beyond the box (atoms on or past a
+    /// shrink-wrapped face).
+    pub fn owner_coord(&self, dim: usize, x: f64) -> usize {
+        let p = self.grid[dim];
+        let mut c = (((x - self.lo[dim]) / (self.hi[dim] - self.lo[dim])) * p as f64)
+            .floor()
+            .clamp(0.0, (p - 1) as f64) as usize;
+        // The estimate can be one off at an edge: settle it with the same
+        // comparisons the sub-box bounds use.
+        while c > 0 && x < self.edge(dim, c) {
+            c -= 1;
+        }
+        while c + 1 < p && x >= self.edge(dim, c + 1) {
+            c += 1;
+        }
+        c
+    }
+
+    /// Whether this rank owns an atom at `x` (every position has exactly one
+    /// owner; see [`Decomposition::owner_coord`]).
+    pub fn owns(&self, x: &Vector3<f64>) -> bool {
+        (0..3).all(|d| self.grid[d] == 1 || self.owner_coord(d, x[d]) == self.coords[d])
+    }
+
+    /// The rank owning position `x`.
+    pub fn owner(&self, x: &Vector3<f64>) -> usize {
+        let c = [0, 1, 2].map(|d| {
+            if self.grid[d] == 1 {
+                0
             } else {
-                self.lo[d] + len * c / p
-            };
-            self.subhi[d] = if self.coords[d] + 1 == self.grid[d] {
-                self.hi[d]
-            } else {
-                self.lo[d] + len * (c + 1.0) / p
-            };
+                self.owner_coord(d, x[d])
+            }
+        });
+        self.rank_at(c)
+    }
+
+    /// Where an atom at `x` goes from this rank in `dim` during migration:
+    /// `None` to stay, else the direction of the neighbour one step closer
+    /// to its owner (the shorter way around a periodic ring).
+    pub fn migration(&self, dim: usize, x: f64) -> Option<Dir> {
+        let (p, c) = (self.grid[dim], self.coords[dim]);
+        if p == 1 {
+            return None;
+        }
+        let o = self.owner_coord(dim, x);
+        if o == c {
+            return None;
+        }
+        if self.periodic[dim] {
+            let up = (o + p - c) % p;
+            Some(if up <= p / 2 { Dir::Upper } else { Dir::Lower })
+        } else if o > c {
+            Some(Dir::Upper)
+        } else {
+            Some(Dir::Lower)
         }
     }
 
@@ -213,13 +322,17 @@ impl Decomposition {
     }
 
     /// How many hops each direction of `dim` needs so that every atom within
-    /// `cutoff` arrives: `floor(cutoff / sub-box length) + 1`, capped at the
+    /// `cutoff` arrives: `floor(cutoff / thinnest sub-box length) + 1`, capped at the
     /// ranks beyond this one along a non-periodic dimension.
     pub fn hops(&self, dim: usize, cutoff: f64) -> usize {
         if !self.periodic[dim] && self.grid[dim] == 1 {
             return 0;
         }
-        let len = (self.hi[dim] - self.lo[dim]) / self.grid[dim] as f64;
+        // Every rank must plan the same number of hops: use the thinnest
+        // slice of the grid.
+        let len = (0..self.grid[dim])
+            .map(|c| self.edge(dim, c + 1) - self.edge(dim, c))
+            .fold(f64::INFINITY, f64::min);
         let need = (cutoff / len).floor() as usize + 1;
         if self.periodic[dim] {
             need
@@ -275,6 +388,11 @@ impl Decomposition {
     }
 }
 
+/// `p + 1` evenly spaced cuts from 0 to 1.
+fn uniform_splits(p: usize) -> Vec<f64> {
+    (0..=p).map(|c| c as f64 / p as f64).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -304,7 +422,14 @@ mod tests {
     #[test]
     fn grid_of_ranks() {
         let dom = unit_box([[P, P], [P, P], [F, F]]);
-        assert_eq!(Decomposition::grid_for(2, &dom), [2, 1, 1]);
+        assert_eq!(Decomposition::grid_for(2, &dom, [None; 3]), Some([2, 1, 1]));
+        // 4 ranks with x fixed at 1 on a 2 x 1 x 1 box: sub-box surfaces
+        // (xy + yz + xz) 2.75 for 1x1x4, 2.25 for 1x2x2, 2.75 for 1x4x1.
+        assert_eq!(
+            Decomposition::grid_for(4, &dom, [Some(1), None, None]),
+            Some([1, 2, 2])
+        );
+        assert_eq!(Decomposition::grid_for(4, &dom, [Some(3), None, None]), None);
         let d = Decomposition::new(&dom, [2, 1, 1], 1).unwrap();
         assert_eq!((d.sublo().x, d.subhi().x), (1.0, 2.0));
         assert_eq!(d.neighbor(0, Dir::Upper), Some(0));

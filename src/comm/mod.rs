@@ -24,7 +24,10 @@
 //! 1-rank case: its transport is a loop-back, and in a periodic dimension the
 //! rank is its own neighbour. An MPI communicator only replaces the transport.
 
+pub mod balance;
 pub mod decomposition;
+#[cfg(feature = "mpi")]
+pub mod mpi;
 pub mod pack;
 pub mod serial;
 pub mod staged;
@@ -38,6 +41,20 @@ use crate::system::domain::Domain;
 use nalgebra::Vector3;
 use std::fmt;
 use std::ops::{BitOr, BitOrAssign};
+
+/// The communicator of this process: [`mpi::MpiComm`] over
+/// `MPI_COMM_WORLD` when MPI is initialised with more than one rank, else
+/// the serial one. `grid` fixes the processor grid (`processors`).
+pub fn world_comm(grid: [Option<usize>; 3]) -> Box<dyn Comm> {
+    #[cfg(feature = "mpi")]
+    if ::mpi::environment::is_initialized() && !::mpi::environment::is_finalized() {
+        let c = mpi::MpiComm::world(grid);
+        if c.size() > 1 {
+            return Box::new(c);
+        }
+    }
+    Box::new(StagedComm::with_transport(Loopback, grid))
+}
 
 /// A set of per-atom fields, for [`Comm::forward`] (a small bitset).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -217,6 +234,37 @@ pub trait Comm: Send + Sync {
     /// migrates atoms that left this rank's sub-box. An atom beyond a fixed
     /// face, or with a non-finite position, is an error.
     fn exchange(&mut self, atoms: &mut Atoms, domain: &Domain) -> Result<(), CommError>;
+
+    /// Like [`Comm::exchange`], but an atom may go to any rank, however far
+    /// it moved: the migration of a run's set-up, after commands that move
+    /// atoms (`set`, `displace_atoms`) or a new decomposition (`balance`).
+    fn redistribute(&mut self, atoms: &mut Atoms, domain: &Domain) -> Result<(), CommError>;
+
+    /// Whether this rank owns an atom at `x` (after [`Comm::setup`]; `true`
+    /// before): `create_atoms` keeps only the atoms it owns.
+    fn owns(&self, x: &Vector3<f64>) -> bool;
+
+    /// Every rank's `local`, concatenated in rank order, on every rank.
+    fn allgather(&self, local: &[f64]) -> Vec<f64>;
+
+    /// Fixes the processor grid (`processors`), `None` where it is chosen
+    /// automatically; forgets the current decomposition and its balance
+    /// cuts.
+    fn set_grid(&mut self, grid: [Option<usize>; 3]);
+
+    /// Moves the cuts between sub-boxes (`balance`): fractions of the box
+    /// length per dimension, `grid[d] + 1` values from 0 to 1; `None` for
+    /// uniform cuts.
+    fn set_splits(&mut self, splits: Option<[Vec<f64>; 3]>);
+
+    /// The current decomposition (after [`Comm::setup`]).
+    fn decomposition(&self) -> Option<&Decomposition>;
+
+    /// Ends every rank of the job at once with exit status `status`
+    /// (`MPI_Abort`; a plain exit with one rank). Print the message first.
+    fn abort(&self, status: i32) -> ! {
+        std::process::exit(status)
+    }
 
     /// Builds the halo atoms: every atom (or periodic image) within `cutoff`
     /// of this rank's sub-box, in staged x, y, z swaps. Records the send

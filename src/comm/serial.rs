@@ -28,6 +28,10 @@ impl Transport for Loopback {
     }
 
     fn allreduce(&self, _xs: &mut [f64], _op: ReduceOp) {}
+
+    fn allgather(&self, local: &[f64]) -> Vec<f64> {
+        local.to_vec()
+    }
 }
 
 /// The serial communicator.
@@ -36,7 +40,7 @@ pub type SerialComm = StagedComm<Loopback>;
 impl SerialComm {
     /// A 1-rank communicator.
     pub fn new() -> Self {
-        StagedComm::with_transport(Loopback, Some([1, 1, 1]))
+        StagedComm::with_transport(Loopback, [Some(1); 3])
     }
 }
 

@@ -21,8 +21,22 @@ pub trait Transport: Send + Sync {
     /// sent, or nothing received).
     fn sendrecv(&self, send: &[f64], to: Option<usize>, recv: &mut Vec<f64>, from: Option<usize>);
 
-    /// Element-wise global reduction of `xs`, in place.
+    /// Element-wise global reduction of `xs`, in place. Implementations
+    /// combine the ranks' values in rank order, so that every rank gets the
+    /// same bits.
     fn allreduce(&self, xs: &mut [f64], op: ReduceOp);
+
+    /// Every rank's `local`, concatenated in rank order, on every rank.
+    fn allgather(&self, local: &[f64]) -> Vec<f64>;
+
+    /// Told the processor grid and periodicity chosen for a box (an MPI
+    /// transport builds its Cartesian communicator here).
+    fn set_topology(&mut self, _grid: [usize; 3], _periodic: [bool; 3]) {}
+
+    /// Ends every rank with exit status `status`.
+    fn abort(&self, status: i32) -> ! {
+        std::process::exit(status)
+    }
 }
 
 /// One recorded swap: what was sent, and where what arrived was put.
@@ -41,9 +55,12 @@ struct Swap {
 #[derive(Debug)]
 pub struct StagedComm<T: Transport> {
     transport: T,
-    /// Ranks per dimension; `None` picks [`Decomposition::grid_for`].
-    grid: Option<[usize; 3]>,
+    /// Ranks per dimension set by `processors` (`None`: chosen by
+    /// [`Decomposition::grid_for`]).
+    grid: [Option<usize>; 3],
     decomposition: Option<Decomposition>,
+    /// Cuts set by `balance` (fractions of the box length).
+    splits: Option<[Vec<f64>; 3]>,
     swaps: Vec<Swap>,
     send_buf: Vec<f64>,
     recv_buf: Vec<f64>,
@@ -51,21 +68,17 @@ pub struct StagedComm<T: Transport> {
 
 impl<T: Transport> StagedComm<T> {
     /// A communicator over `transport`; `grid` fixes the ranks per dimension
-    /// (their product must be the rank count), `None` chooses it.
-    pub fn with_transport(transport: T, grid: Option<[usize; 3]>) -> Self {
+    /// (`None` where chosen to minimise the sub-box surface).
+    pub fn with_transport(transport: T, grid: [Option<usize>; 3]) -> Self {
         StagedComm {
             transport,
             grid,
             decomposition: None,
+            splits: None,
             swaps: Vec::new(),
             send_buf: Vec::new(),
             recv_buf: Vec::new(),
         }
-    }
-
-    /// The current decomposition (after [`Comm::setup`] or an exchange).
-    pub fn decomposition(&self) -> Option<&Decomposition> {
-        self.decomposition.as_ref()
     }
 
     /// The transport.
@@ -90,15 +103,35 @@ impl<T: Transport> StagedComm<T> {
 
     fn decompose(&mut self, domain: &Domain) -> Result<&Decomposition, CommError> {
         let size = self.transport.size();
-        let grid = self
-            .grid
-            .unwrap_or_else(|| Decomposition::grid_for(size, domain));
-        if grid[0] * grid[1] * grid[2] != size {
+        // The automatic grid is chosen once, for the first box, and kept
+        // while the box changes (shrink-wrapping), as LAMMPS does.
+        let chosen = match &self.decomposition {
+            Some(d) if d.grid().iter().zip(&self.grid).all(|(g, f)| f.is_none_or(|f| f == *g)) => {
+                Some(d.grid())
+            }
+            _ => Decomposition::grid_for(size, domain, self.grid),
+        };
+        let Some(grid) = chosen else {
+            let show = self.grid.map(|g| g.map_or("*".to_string(), |g| g.to_string()));
             return Err(CommError::Decomposition(format!(
-                "processor grid {grid:?} does not match {size} ranks"
+                "no processor grid {} x {} x {} has {size} ranks{}",
+                show[0],
+                show[1],
+                show[2],
+                if domain.dimension() == 2 { " (2d: one rank in z)" } else { "" }
             )));
+        };
+        let topology_changed = self
+            .decomposition
+            .as_ref()
+            .is_none_or(|d| d.grid() != grid || d.periodic() != domain.periodicity());
+        let mut d = Decomposition::new(domain, grid, self.transport.rank())?;
+        if let Some(splits) = &self.splits {
+            d = d.with_splits(splits)?;
         }
-        let d = Decomposition::new(domain, grid, self.transport.rank())?;
+        if topology_changed {
+            self.transport.set_topology(grid, domain.periodicity());
+        }
         Ok(self.decomposition.insert(d))
     }
 
@@ -161,19 +194,16 @@ impl<T: Transport> Comm for StagedComm<T> {
             if decomposition.grid()[dim] == 1 {
                 continue;
             }
-            let (sublo, subhi) = (decomposition.sublo()[dim], decomposition.subhi()[dim]);
             let mut to_lower = Vec::new();
             let mut to_upper = Vec::new();
             let mut leaving = vec![false; atoms.nlocal];
             for (i, gone) in leaving.iter_mut().enumerate() {
-                let x = atoms.x[i][dim];
-                if x < sublo {
-                    pack_atom(atoms, i, &Vector3::zeros(), &mut to_lower);
-                    *gone = true;
-                } else if x >= subhi {
-                    pack_atom(atoms, i, &Vector3::zeros(), &mut to_upper);
-                    *gone = true;
+                match decomposition.migration(dim, atoms.x[i][dim]) {
+                    Some(Dir::Lower) => pack_atom(atoms, i, &Vector3::zeros(), &mut to_lower),
+                    Some(Dir::Upper) => pack_atom(atoms, i, &Vector3::zeros(), &mut to_upper),
+                    None => continue,
                 }
+                *gone = true;
             }
             atoms.retain_local(&leaving);
             for (buf, dir, from) in [
@@ -191,7 +221,7 @@ impl<T: Transport> Comm for StagedComm<T> {
                     let j = unpack_atom(atoms, &mut r);
                     atoms.nlocal += 1;
                     let x = atoms.x[j];
-                    if x[dim] < sublo || x[dim] >= subhi {
+                    if decomposition.migration(dim, x[dim]).is_some() {
                         return Err(CommError::LostAtom {
                             tag: atoms.tag[j],
                             x,
@@ -201,6 +231,62 @@ impl<T: Transport> Comm for StagedComm<T> {
             }
         }
         Ok(())
+    }
+
+    fn redistribute(&mut self, atoms: &mut Atoms, domain: &Domain) -> Result<(), CommError> {
+        atoms.truncate_halo();
+        self.swaps.clear();
+        Self::wrap_and_check(atoms, domain)?;
+        let decomposition = self.decompose(domain)?.clone();
+        if self.transport.size() == 1 {
+            return Ok(());
+        }
+        let mut leaving = vec![false; atoms.nlocal];
+        self.send_buf.clear();
+        for (i, gone) in leaving.iter_mut().enumerate() {
+            if !decomposition.owns(&atoms.x[i]) {
+                pack_atom(atoms, i, &Vector3::zeros(), &mut self.send_buf);
+                *gone = true;
+            }
+        }
+        atoms.retain_local(&leaving);
+        let all = self.transport.allgather(&self.send_buf);
+        let mut r = Reader::new(&all);
+        while !r.done() {
+            let j = unpack_atom(atoms, &mut r);
+            if decomposition.owns(&atoms.x[j]) {
+                atoms.nlocal += 1;
+            } else {
+                atoms.truncate_halo();
+            }
+        }
+        Ok(())
+    }
+
+    fn owns(&self, x: &Vector3<f64>) -> bool {
+        self.decomposition.as_ref().is_none_or(|d| d.owns(x))
+    }
+
+    fn allgather(&self, local: &[f64]) -> Vec<f64> {
+        self.transport.allgather(local)
+    }
+
+    fn set_grid(&mut self, grid: [Option<usize>; 3]) {
+        self.grid = grid;
+        self.splits = None;
+        self.decomposition = None;
+    }
+
+    fn set_splits(&mut self, splits: Option<[Vec<f64>; 3]>) {
+        self.splits = splits;
+    }
+
+    fn decomposition(&self) -> Option<&Decomposition> {
+        self.decomposition.as_ref()
+    }
+
+    fn abort(&self, status: i32) -> ! {
+        self.transport.abort(status)
     }
 
     fn borders(

@@ -360,13 +360,14 @@ pub fn unknown_keyword(args: &Args, i: usize, keywords: &[&str]) -> Diagnostic {
     e
 }
 
-/// Number of atoms in `mask` among the local atoms.
+/// Number of atoms in `mask`, over all ranks.
 pub fn count_local(sim: &Simulation, bit: u32) -> usize {
     let atoms = &sim.system.atoms;
-    atoms.mask[..atoms.nlocal]
+    let local = atoms.mask[..atoms.nlocal]
         .iter()
         .filter(|&&m| m & bit != 0)
-        .count()
+        .count();
+    sim.engine.comm.allreduce_sum(local as f64) as usize
 }
 
 #[cfg(test)]

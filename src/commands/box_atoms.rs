@@ -2,6 +2,7 @@
 //! `mass`, `displace_atoms`.
 
 use super::args::Args;
+use crate::comm::ReduceOp;
 use super::atom_util::{
     atom_type, fmt_vec, group_bit, lattice_units, region, require_box, require_no_box, scale,
     type_range, unknown_keyword, value_arg, wrap_and_check,
@@ -132,6 +133,19 @@ fn create_box(sim: &mut Simulation, args: &Args) -> Result<()> {
         fmt_vec(&domain.lo()),
         fmt_vec(&domain.hi())
     ));
+    sim.engine
+        .comm
+        .setup(&domain)
+        .map_err(|e| args.error(e.to_string()).hint("see docs/commands/processors.md"))?;
+    if let Some(d) = sim.engine.comm.decomposition() {
+        let g = d.grid();
+        if sim.engine.comm.size() > 1 {
+            sim.console.line(&format!(
+                "  {} by {} by {} MPI processor grid",
+                g[0], g[1], g[2]
+            ));
+        }
+    }
     sim.system.domain = Some(domain);
     sim.system.ntypes = n as usize;
     sim.system.type_mass = vec![None; n as usize];
@@ -329,7 +343,13 @@ fn create_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
     let atoms = &mut sim.system.atoms;
     atoms.truncate_halo();
     let first = atoms.nlocal;
-    let first_tag = atoms.max_tag() + 1;
+    // Every rank makes every atom, with the tags one rank would give them,
+    // and keeps those in its sub-box.
+    let first_tag = sim
+        .engine
+        .comm
+        .allreduce(atoms.max_tag() as f64, ReduceOp::Max) as i64
+        + 1;
     for (tag, (x, t, image)) in (first_tag..).zip(&positions) {
         let mass = sim.system.type_mass[*t as usize - 1].unwrap_or(0.0);
         atoms.push_local(NewAtom {
@@ -343,6 +363,12 @@ fn create_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
         atoms.image[i] = *image;
     }
     wrap_and_check(sim, args, first, Some(1))?;
+    let atoms = &mut sim.system.atoms;
+    let comm = &sim.engine.comm;
+    let others: Vec<bool> = (0..atoms.nlocal)
+        .map(|i| i >= first && !comm.owns(&atoms.x[i]))
+        .collect();
+    atoms.retain_local(&others);
     sim.console
         .line(&format!("Created {} atoms", positions.len()));
     let d = sim.system.domain.as_ref().unwrap_or(&domain);
@@ -559,7 +585,13 @@ fn random_atoms(
     let mut out: Created = Vec::new();
     let existing: Vec<Vector3<f64>> = {
         let a = &sim.system.atoms;
-        a.x[..a.nlocal].to_vec()
+        let mine: Vec<f64> = a.x[..a.nlocal].iter().flat_map(|x| x.iter().copied()).collect();
+        sim.engine
+            .comm
+            .allgather(&mine)
+            .chunks_exact(3)
+            .map(Vector3::from_column_slice)
+            .collect()
     };
     let mut failed = 0u64;
     for _ in 0..n {
@@ -650,19 +682,21 @@ fn delete_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
         "overlap" => overlap_removals(sim, args)?,
         _ => random_removals(sim, args)?,
     };
-    let deleted = remove.iter().filter(|&&r| r).count();
+    let comm = &sim.engine.comm;
+    let deleted = comm.allreduce_sum(remove.iter().filter(|&&r| r).count() as f64);
     let atoms = &mut sim.system.atoms;
     atoms.retain_local(&remove);
     if compress {
-        // New tags 1..N in the order of the old ones: the same whatever the
-        // number of ranks or the storage order.
-        let mut order: Vec<usize> = (0..atoms.nlocal).collect();
-        order.sort_by_key(|&i| atoms.tag[i]);
-        for (new, &i) in order.iter().enumerate() {
-            atoms.tag[i] = new as i64 + 1;
+        // New tags 1..N in the order of the old ones (of all ranks): the
+        // same whatever the number of ranks or the storage order.
+        let mine: Vec<f64> = atoms.tag[..atoms.nlocal].iter().map(|&t| t as f64).collect();
+        let mut all: Vec<i64> = comm.allgather(&mine).iter().map(|&t| t as i64).collect();
+        all.sort_unstable();
+        for t in &mut atoms.tag[..atoms.nlocal] {
+            *t = all.binary_search(t).map_or(*t, |k| k as i64 + 1);
         }
     }
-    let total = atoms.nlocal;
+    let total = comm.allreduce_sum(atoms.nlocal as f64);
     sim.console
         .line(&format!("Deleted {deleted} atoms, new total = {total}"));
     Ok(())

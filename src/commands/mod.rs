@@ -10,6 +10,7 @@ pub mod lattice;
 pub mod monitor;
 pub mod output;
 pub mod output_setup;
+pub mod parallel;
 pub mod park;
 pub mod region;
 pub mod registry;

@@ -1,7 +1,7 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, region, run_setup, set, setup, variable,
+    box_atoms, flow, group, lattice, output, output_setup, parallel, region, run_setup, set, setup, variable,
     velocity, CommandEntry,
 };
 
@@ -9,8 +9,10 @@ use super::{
 pub const COMMANDS: &[CommandEntry] = &[
     setup::ATOM_MODIFY,
     setup::ATOM_STYLE,
+    parallel::BALANCE,
     setup::BOUNDARY,
     flow::CLEAR,
+    parallel::COMM_MODIFY,
     output_setup::COMPUTE,
     box_atoms::CREATE_ATOMS,
     box_atoms::CREATE_BOX,
@@ -33,6 +35,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     run_setup::PAIR_COEFF,
     run_setup::PAIR_STYLE,
     output::PRINT,
+    parallel::PROCESSORS,
     flow::QUIT,
     region::REGION,
     run_setup::RUN,
@@ -46,6 +49,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     setup::UNITS,
     variable::VARIABLE,
     velocity::VELOCITY,
+    parallel::WRITE_STATE,
 ];
 
 /// The command called `name`.

@@ -421,6 +421,10 @@ fn run_error(args: &Args, e: crate::run::RunError) -> Diagnostic {
         crate::run::RunError::Unstable { .. } => {
             d.hint("a smaller timestep (or fix dt/sph), or a stiffer wall, usually helps")
         }
+        crate::run::RunError::Elsewhere => Diagnostic {
+            secondary: true,
+            ..d
+        },
         _ => d,
     }
 }

@@ -146,6 +146,7 @@ fn set(sim: &mut Simulation, args: &Args) -> Result<()> {
 }
 
 fn report(sim: &mut Simulation, count: usize, key: &str) {
+    let count = sim.engine.comm.allreduce_sum(count as f64);
     sim.console
         .line(&format!("  {count} settings made for {key}"));
 }

@@ -70,6 +70,10 @@ impl<'a> SimContext<'a> {
         &self.sim.system
     }
 
+    fn comm(&self) -> &dyn crate::comm::Comm {
+        self.sim.engine.comm.as_ref()
+    }
+
     fn require_box(&self) -> Result<&crate::system::domain::Domain, String> {
         self.system().domain.as_ref().ok_or_else(|| {
             "this needs the simulation box: it is not available before create_box".to_string()
@@ -174,12 +178,15 @@ impl EvalContext for SimContext<'_> {
             "xlat" => Ok(sys.lattice.spacings().x),
             "ylat" => Ok(sys.lattice.spacings().y),
             "zlat" => Ok(sys.lattice.spacings().z),
-            "atoms" => self.require_box().map(|_| sys.atoms.nlocal as f64),
+            "atoms" => self
+                .require_box()
+                .map(|_| self.comm().allreduce_sum(sys.atoms.nlocal as f64)),
             "ke" => self.require_box().map(|_| {
                 let a = &sys.atoms;
-                (0..a.nlocal)
+                let local = (0..a.nlocal)
                     .map(|i| 0.5 * a.mass[i] * a.v[i].norm_squared())
-                    .sum()
+                    .sum();
+                self.comm().allreduce_sum(local)
             }),
             "xlo" | "xhi" | "ylo" | "yhi" | "zlo" | "zhi" | "lx" | "ly" | "lz" | "vol" => {
                 self.require_box().map(|d| match name {
@@ -236,9 +243,11 @@ impl EvalContext for SimContext<'_> {
     fn atom_value(&mut self, name: &str, tag: i64) -> Result<f64, String> {
         let values = self.atom_vector(name)?;
         let a = &self.system().atoms;
-        Ok((0..a.nlocal)
+        // The owner's value; every other rank adds zero.
+        let local = (0..a.nlocal)
             .find(|&i| a.tag[i] == tag)
-            .map_or(0.0, |i| values[i]))
+            .map_or(0.0, |i| values[i]);
+        Ok(self.comm().allreduce_sum(local))
     }
 
     fn compute(&mut self, query: &DataQuery<'_>) -> Result<Value, String> {
@@ -261,31 +270,38 @@ impl EvalContext for SimContext<'_> {
     fn group_function(&mut self, call: &GroupCall) -> Result<f64, String> {
         let members = self.members(&call.group, call.region.as_deref())?;
         let a = &self.system().atoms;
-        let mass: f64 = members.iter().map(|&i| a.mass[i]).sum();
+        let comm = self.comm();
+        let sum = |f: &dyn Fn(usize) -> f64| -> f64 {
+            comm.allreduce_sum(members.iter().map(|&i| f(i)).sum())
+        };
+        let mass = sum(&|i| a.mass[i]);
         let weighted = |f: &dyn Fn(usize) -> Vector3<f64>| -> Vector3<f64> {
-            members
+            let local = members
                 .iter()
-                .fold(Vector3::zeros(), |s, &i| s + f(i) * a.mass[i])
+                .fold(Vector3::zeros(), |s, &i| s + f(i) * a.mass[i]);
+            let mut v = [local.x, local.y, local.z];
+            comm.allreduce_slice(&mut v, crate::comm::ReduceOp::Sum);
+            Vector3::from(v)
         };
         Ok(match call.func {
-            GroupFn::Count => members.len() as f64,
+            GroupFn::Count => comm.allreduce_sum(members.len() as f64),
             GroupFn::Mass => mass,
             GroupFn::Charge => 0.0,
             GroupFn::Xcm | GroupFn::Vcm => {
                 let axis = axis_of(call.component)?;
-                if mass == 0.0 {
-                    return Ok(0.0);
-                }
-                let sum = if call.func == GroupFn::Xcm {
+                let s = if call.func == GroupFn::Xcm {
                     weighted(&|i| self.unwrapped(i))
                 } else {
                     weighted(&|i| a.v[i])
                 };
-                sum[axis] / mass
+                if mass == 0.0 {
+                    return Ok(0.0);
+                }
+                s[axis] / mass
             }
             GroupFn::Fcm => {
                 let axis = axis_of(call.component)?;
-                members.iter().map(|&i| a.f[i][axis]).sum()
+                sum(&|i| a.f[i][axis])
             }
             GroupFn::Bound => {
                 let Some(Component::Bound { axis, max }) = call.component else {
@@ -293,25 +309,19 @@ impl EvalContext for SimContext<'_> {
                 };
                 let values = members.iter().map(|&i| a.x[i][axis]);
                 if max {
-                    values.fold(f64::NEG_INFINITY, f64::max)
+                    comm.allreduce_max(values.fold(f64::NEG_INFINITY, f64::max))
                 } else {
-                    values.fold(f64::INFINITY, f64::min)
+                    comm.allreduce_min(values.fold(f64::INFINITY, f64::min))
                 }
             }
-            GroupFn::Ke => members
-                .iter()
-                .map(|&i| 0.5 * a.mass[i] * a.v[i].norm_squared())
-                .sum(),
+            GroupFn::Ke => sum(&|i| 0.5 * a.mass[i] * a.v[i].norm_squared()),
             GroupFn::Gyration => {
+                let cm = weighted(&|i| self.unwrapped(i));
                 if mass == 0.0 {
                     return Ok(0.0);
                 }
-                let cm = weighted(&|i| self.unwrapped(i)) / mass;
-                let rg2: f64 = members
-                    .iter()
-                    .map(|&i| a.mass[i] * (self.unwrapped(i) - cm).norm_squared())
-                    .sum::<f64>()
-                    / mass;
+                let cm = cm / mass;
+                let rg2 = sum(&|i| a.mass[i] * (self.unwrapped(i) - cm).norm_squared()) / mass;
                 rg2.sqrt()
             }
             other => {

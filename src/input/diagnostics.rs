@@ -31,6 +31,12 @@ pub struct Diagnostic {
     pub chain: Vec<ChainFrame>,
     /// MPI rank that raised it, when there is more than one.
     pub rank: Option<i32>,
+    /// The whole text, already rendered (by the rank that raised it, sent
+    /// to rank 0 for printing); shown as it is.
+    pub rendered: Option<String>,
+    /// Raised only because another rank failed (its message is the one to
+    /// show).
+    pub secondary: bool,
 }
 
 /// Result type of everything that can fail because of user input.
@@ -92,6 +98,9 @@ impl Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(text) = &self.rendered {
+            return f.write_str(text);
+        }
         write!(f, "ERROR")?;
         if let Some(rank) = self.rank {
             write!(f, " on rank {rank}")?;

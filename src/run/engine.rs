@@ -128,6 +128,11 @@ pub struct Engine {
     pub thermo: ThermoStyle,
     /// A `fix halt ... error soft` stopped a run: later runs take no steps.
     pub halted: bool,
+    /// `comm_modify cutoff`: the least halo cutoff (the pair cutoff plus
+    /// the skin is used when larger).
+    pub ghost_cutoff: Option<f64>,
+    /// Time spent in each part of the current run on this rank.
+    pub timers: Timers,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -150,6 +155,8 @@ impl Default for Engine {
             computes: Vec::new(),
             thermo: ThermoStyle::default(),
             halted: false,
+            ghost_cutoff: None,
+            timers: Timers::default(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
@@ -159,6 +166,43 @@ impl Default for Engine {
             setup_valid: false,
         }
     }
+}
+
+/// Seconds spent by this rank in the parts of a run (LAMMPS's "MPI task
+/// timing breakdown"); `Other` is the rest of the loop.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timers {
+    /// Pair passes.
+    pub pair: f64,
+    /// Neighbour lists and spatial sort.
+    pub neigh: f64,
+    /// Migration, halos, forward communication and reductions of the step.
+    pub comm: f64,
+    /// Thermo output and evaluation at the end of steps.
+    pub output: f64,
+    /// Fix hooks.
+    pub modify: f64,
+}
+
+impl Timers {
+    /// The parts in the order of the breakdown, `Other` last (from the loop
+    /// time).
+    pub fn parts(&self, loop_seconds: f64) -> [(&'static str, f64); 6] {
+        let known = self.pair + self.neigh + self.comm + self.output + self.modify;
+        [
+            ("Pair", self.pair),
+            ("Neigh", self.neigh),
+            ("Comm", self.comm),
+            ("Output", self.output),
+            ("Modify", self.modify),
+            ("Other", (loop_seconds - known).max(0.0)),
+        ]
+    }
+}
+
+/// Seconds since `t`, added to `into`.
+fn lap(into: &mut f64, t: Instant) {
+    *into += t.elapsed().as_secs_f64();
 }
 
 /// Calls `call` on every fix that has `hook`, in order.
@@ -262,12 +306,19 @@ impl Engine {
         }
         monitor.setup(self, system, fresh)?;
         let rebuilds_before = self.rebuilds;
+        self.timers = Timers::default();
         let started = Instant::now();
         let mut taken = 0;
         let mut stopped = None;
         while taken < opts.steps {
             if let Err(e) = self.step(system) {
                 self.setup_valid = false;
+                if self.comm.size() > 1 {
+                    // The other ranks wait in the step's next message: stop
+                    // them all.
+                    eprintln!("ERROR on rank {}: run: {e}", self.comm.rank());
+                    self.comm.abort(1);
+                }
                 return Err(e);
             }
             taken += 1;
@@ -275,7 +326,10 @@ impl Engine {
                 last: taken == opts.steps,
                 engine_stop: self.stop_request(system),
             };
-            let stop = monitor.end_of_step(self, system, &at)?;
+            let t = Instant::now();
+            let stop = monitor.end_of_step(self, system, &at);
+            lap(&mut self.timers.output, t);
+            let stop = stop?;
             stopped = at.engine_stop.or(stop.map(|s| s.reason));
             if stopped.is_some() {
                 break;
@@ -323,15 +377,21 @@ impl Engine {
         self.walls.clear();
         // Wall surfaces are registered anew by the fixes of this run.
         system.atoms.wall.iter_mut().for_each(|w| *w = 0);
-        each_fix_result(
+        let checked = each_fix_result(
             &mut self.fixes,
             system,
             self.pair.as_deref(),
             &mut self.walls,
             self.comm.as_ref(),
-        )?;
-        if let Some(pair) = self.pair.as_mut() {
-            pair.init(system, &self.walls)?;
+        )
+        .and_then(|()| match self.pair.as_mut() {
+            Some(pair) => pair.init(system, &self.walls),
+            None => Ok(()),
+        });
+        // Checks of local atoms can fail on some ranks only: agree before
+        // the first message of the set-up.
+        if self.comm.allreduce_or(checked.is_err()) {
+            return Err(checked.err().unwrap_or(RunError::Elsewhere));
         }
         self.skin = self
             .neighbor
@@ -339,7 +399,7 @@ impl Engine {
             .unwrap_or_else(|| default_skin(system.units));
         self.list.set_bin_size(self.neighbor.bin_size);
         self.last_sort = None;
-        self.reneighbor(system)?;
+        self.reneighbor(system, true)?;
         let fields = self
             .fixes
             .iter()
@@ -372,7 +432,8 @@ impl Engine {
 
     /// Wraps and migrates atoms, shrink-wraps the box, sorts (now and then),
     /// builds halos and neighbour lists.
-    fn reneighbor(&mut self, system: &mut System) -> Result<(), RunError> {
+    /// At the set-up (`anywhere`), atoms may go to any rank.
+    fn reneighbor(&mut self, system: &mut System, anywhere: bool) -> Result<(), RunError> {
         let step = system.step;
         let atoms = &mut system.atoms;
         atoms.truncate_halo();
@@ -384,14 +445,40 @@ impl Engine {
             tag: 0,
             cause: m,
         })?;
-        self.comm
-            .exchange(atoms, domain)
-            .map_err(|error| RunError::Comm { step, error })?;
+        let t = Instant::now();
+        let setup = anywhere;
+        let mut anywhere = anywhere;
+        let request = self
+            .fixes
+            .iter_mut()
+            .find_map(|f| f.balance_dims(step, setup));
+        if let Some((dims, thresh)) = request {
+            // Cuts from the atoms' positions after a full migration, so
+            // that every rank counts its own atoms.
+            let comm = self.comm.as_mut();
+            if setup {
+                comm.redistribute(atoms, domain)
+                    .map_err(|error| RunError::Comm { step, error })?;
+            }
+            if crate::comm::balance::imbalance(comm, atoms.nlocal) > thresh {
+                let splits = crate::comm::balance::shift_splits(comm, atoms, domain, &dims);
+                comm.set_splits(Some(splits));
+                anywhere = true;
+            }
+        }
+        let migrated = if anywhere {
+            self.comm.redistribute(atoms, domain)
+        } else {
+            self.comm.exchange(atoms, domain)
+        };
+        lap(&mut self.timers.comm, t);
+        migrated.map_err(|error| RunError::Comm { step, error })?;
         let Some(pair) = self.pair.as_deref() else {
             return Ok(());
         };
         let cutoff = pair.cutoff();
         let radius = cutoff + self.skin;
+        let t = Instant::now();
         let sort_due = self.last_sort.is_none_or(|s| step >= s + SORT_EVERY);
         if sort_due && atoms.nlocal > 1 {
             let perm = self
@@ -402,12 +489,18 @@ impl Engine {
             atoms.permute_local(&perm);
             self.last_sort = Some(step);
         }
-        self.comm
-            .borders(atoms, domain, radius)
-            .map_err(|error| RunError::Comm { step, error })?;
-        self.list
-            .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin)
-            .map_err(|error| RunError::Neighbor { step, error })?;
+        lap(&mut self.timers.neigh, t);
+        let t = Instant::now();
+        let halo = radius.max(self.ghost_cutoff.unwrap_or(0.0));
+        let bordered = self.comm.borders(atoms, domain, halo);
+        lap(&mut self.timers.comm, t);
+        bordered.map_err(|error| RunError::Comm { step, error })?;
+        let t = Instant::now();
+        let built = self
+            .list
+            .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin);
+        lap(&mut self.timers.neigh, t);
+        built.map_err(|error| RunError::Neighbor { step, error })?;
         self.steps_since_build = 0;
         self.rebuilds += 1;
         Ok(())
@@ -432,8 +525,13 @@ impl Engine {
                 dimension: system.dimension,
                 step: system.step,
             };
-            pair.compute(k, &mut ctx)?;
+            let t = Instant::now();
+            let computed = pair.compute(k, &mut ctx);
+            lap(&mut self.timers.pair, t);
+            computed?;
+            let t = Instant::now();
             self.comm.forward(&mut system.atoms, pair.forward_after(k));
+            lap(&mut self.timers.comm, t);
         }
         Ok(())
     }
@@ -443,6 +541,7 @@ impl Engine {
         let next = system.step + 1;
         let pair = self.pair.as_deref();
         let comm = self.comm.as_ref();
+        let t = Instant::now();
         each_fix(
             &mut self.fixes,
             Hooks::INITIAL_INTEGRATE,
@@ -461,9 +560,11 @@ impl Engine {
             comm,
             |f, c| f.post_integrate(c),
         );
+        lap(&mut self.timers.modify, t);
         check_atoms(&system.atoms, system.domain.as_ref(), next, false)?;
 
         self.steps_since_build += 1;
+        let t = Instant::now();
         let rebuild = pair.is_some() && {
             let list = &self.list;
             let x = &system.atoms.x[..system.atoms.nlocal];
@@ -474,15 +575,20 @@ impl Engine {
                     comm.allreduce_or(list.max_displacement_sq(x) > half * half)
                 })
         };
+        lap(&mut self.timers.comm, t);
         if rebuild {
-            self.reneighbor(system).map_err(|e| at_step(e, next))?;
+            self.reneighbor(system, false)
+                .map_err(|e| at_step(e, next))?;
         } else {
+            let t = Instant::now();
             self.comm
                 .forward(&mut system.atoms, Fields::X | Fields::V | Fields::VEST);
+            lap(&mut self.timers.comm, t);
         }
 
         let pair = self.pair.as_deref();
         let comm = self.comm.as_ref();
+        let t = Instant::now();
         each_fix(
             &mut self.fixes,
             Hooks::PRE_FORCE,
@@ -497,10 +603,12 @@ impl Engine {
             .iter()
             .fold(Fields::NONE, |acc, f| acc | f.forward_fields());
         self.comm.forward(&mut system.atoms, fields);
+        lap(&mut self.timers.modify, t);
         self.compute_forces(system).map_err(|e| at_step(e, next))?;
 
         let pair = self.pair.as_deref();
         let comm = self.comm.as_ref();
+        let t = Instant::now();
         each_fix(
             &mut self.fixes,
             Hooks::POST_FORCE,
@@ -530,8 +638,12 @@ impl Engine {
             comm,
             |f, c| f.end_of_step(c),
         );
+        lap(&mut self.timers.modify, t);
         check_atoms(&system.atoms, system.domain.as_ref(), next, true)?;
-        self.update_dt(system)
+        let t = Instant::now();
+        let updated = self.update_dt(system);
+        lap(&mut self.timers.modify, t);
+        updated
     }
 
     /// The new time step: the global minimum of the fixes' limits.
@@ -550,10 +662,14 @@ impl Engine {
                 limit = limit.min(dt);
             }
         }
-        if !any {
+        // A rank without atoms has no limit: agree on whether any rank has
+        // one, in the same reduction (min of -1 = some rank limits dt).
+        let mut v = [limit, if any { -1.0 } else { 0.0 }];
+        self.comm.allreduce_slice(&mut v, ReduceOp::Min);
+        if v[1] == 0.0 {
             return Ok(());
         }
-        let dt = self.comm.allreduce(limit, ReduceOp::Min);
+        let dt = v[0];
         if dt.is_finite() {
             if dt <= 0.0 {
                 return Err(RunError::Unstable {

@@ -174,4 +174,13 @@ pub trait Fix: Send + Sync {
 
     /// After the last step of a run (LAMMPS `post_run`).
     fn post_run(&mut self) {}
+
+    /// Dimensions (0, 1, 2) to rebalance along, and the imbalance
+    /// threshold, at a reneighbouring of step `step` (`setup`: the set-up
+    /// of a run) (`fix balance`); the engine moves the sub-box cuts before
+    /// it migrates atoms if the imbalance exceeds the threshold. `None`: no
+    /// rebalance now.
+    fn balance_dims(&mut self, _step: u64, _setup: bool) -> Option<(Vec<usize>, f64)> {
+        None
+    }
 }

@@ -116,6 +116,8 @@ pub enum RunError {
     /// Output or analysis stopped the run: a thermo value, a compute or a
     /// fix such as `fix halt ... error hard`.
     Output(String),
+    /// Another rank failed (its error is the one reported).
+    Elsewhere,
 }
 
 impl fmt::Display for RunError {
@@ -128,6 +130,7 @@ impl fmt::Display for RunError {
             RunError::Comm { step, error } => write!(f, "at step {step}: {error}"),
             RunError::Neighbor { step, error } => write!(f, "at step {step}: {error}"),
             RunError::Output(m) => f.write_str(m),
+            RunError::Elsewhere => f.write_str("stopped: another rank failed"),
         }
     }
 }

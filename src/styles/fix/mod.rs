@@ -3,6 +3,7 @@
 pub mod ave_chunk;
 pub mod ave_common;
 pub mod ave_time;
+pub mod balance;
 pub mod dt_sph;
 pub mod enforce2d;
 pub mod gravity;

@@ -1,7 +1,7 @@
 //! Fix styles by name.
 
 use super::{
-    ave_chunk, ave_time, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular, sph_wall,
+    ave_chunk, ave_time, balance, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular, sph_wall,
 };
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
@@ -47,6 +47,7 @@ pub struct FixStyleEntry {
 pub const FIX_STYLES: &[FixStyleEntry] = &[
     ave_chunk::ENTRY,
     ave_time::ENTRY,
+    balance::ENTRY,
     dt_sph::ENTRY,
     enforce2d::ENTRY,
     gravity::ENTRY,
