@@ -1,0 +1,73 @@
+//! The paper inputs, shortened, give bitwise the same tag-sorted state
+//! (positions, velocities, densities, stresses; `write_state`) on 1 rank
+//! without MPI, and under `mpirun -np 1, 2, 4` (4 oversubscribed on small
+//! machines). Halo atoms carry the owners' bits and neighbour lists are
+//! sorted by tag, so per-atom sums are added in the same order for any
+//! decomposition; the automatic grid of 2 and 4 ranks cuts these boxes
+//! across the flow.
+
+mod mpi_support;
+
+use mpi_support::{mpirun, root, scratch, skip, talus};
+use std::time::Duration;
+
+/// A driver that runs the paper input with `-var` settings and writes the
+/// state hash after it.
+fn check(name: &str, input: &str, vars: &[(&str, &str)]) {
+    if mpirun().is_none() {
+        return skip(name);
+    }
+    let dir = scratch(name);
+    let script = root().join("inputs/paper").join(input);
+    std::fs::write(
+        dir.join("in.driver"),
+        format!("include {}\nwrite_state none\n", script.display()),
+    )
+    .unwrap();
+    let mut args = vec!["-in", "in.driver", "-log", "none", "-nt", "1"];
+    for (k, v) in vars {
+        args.extend_from_slice(&["-var", k, v]);
+    }
+    let limit = Duration::from_secs(240);
+    let serial = talus(&dir, None, &args, limit);
+    assert_eq!(serial.status, Some(0), "{}", serial.output);
+    let reference = serial.hash();
+    for ranks in [1, 2, 4] {
+        let run = talus(&dir, Some(ranks), &args, limit);
+        assert_eq!(run.status, Some(0), "{ranks} ranks:\n{}", run.output);
+        assert_eq!(run.hash(), reference, "{ranks} ranks:\n{}", run.output);
+    }
+}
+
+#[test]
+fn inclined_plane_is_bitwise_the_same_on_1_2_4_ranks() {
+    check(
+        "mpi-inclined",
+        "in.inclined_plane",
+        &[("nsteps", "300"), ("nz", "8"), ("nwall", "3"), ("theta", "25")],
+    );
+}
+
+#[test]
+fn column_collapse_is_bitwise_the_same_on_1_2_4_ranks() {
+    check(
+        "mpi-column",
+        "in.column_collapse",
+        &[("nsteps", "300"), ("aspect", "1"), ("width", "0.04"), ("length", "0.06")],
+    );
+}
+
+#[test]
+fn slope_collapse_is_bitwise_the_same_on_1_2_4_ranks() {
+    check(
+        "mpi-slope",
+        "in.slope_collapse",
+        &[
+            ("nsteps", "300"),
+            ("nx", "8"),
+            ("ny", "4"),
+            ("nz", "6"),
+            ("floor", "0.15"),
+        ],
+    );
+}
