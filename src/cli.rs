@@ -309,12 +309,13 @@ fn interpret(args: &[String]) -> i32 {
     let mut sim = Simulation::new(console, cl.options.clone());
     sim.console
         .line(&format!("talus ({})", env!("CARGO_PKG_VERSION")));
-    sim.console.line(&format!(
-        "  {ranks} MPI rank{} x {} thread{} per rank",
-        if ranks == 1 { "" } else { "s" },
-        cl.options.threads,
-        if cl.options.threads == 1 { "" } else { "s" }
-    ));
+    if ranks > 1 {
+        sim.console.line(&format!(
+            "  {ranks} MPI ranks x {} thread{} per rank",
+            cl.options.threads,
+            if cl.options.threads == 1 { "" } else { "s" }
+        ));
+    }
     let status = run(&mut sim, &cl);
     let secs = sim.started.elapsed().as_secs();
     sim.console.line(&format!(

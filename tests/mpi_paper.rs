@@ -44,7 +44,12 @@ fn inclined_plane_is_bitwise_the_same_on_1_2_4_ranks() {
     check(
         "mpi-inclined",
         "in.inclined_plane",
-        &[("nsteps", "300"), ("nz", "8"), ("nwall", "3"), ("theta", "25")],
+        &[
+            ("nsteps", "300"),
+            ("nz", "8"),
+            ("nwall", "3"),
+            ("theta", "25"),
+        ],
     );
 }
 
@@ -53,7 +58,12 @@ fn column_collapse_is_bitwise_the_same_on_1_2_4_ranks() {
     check(
         "mpi-column",
         "in.column_collapse",
-        &[("nsteps", "300"), ("aspect", "1"), ("width", "0.04"), ("length", "0.06")],
+        &[
+            ("nsteps", "300"),
+            ("aspect", "1"),
+            ("width", "0.04"),
+            ("length", "0.06"),
+        ],
     );
 }
 

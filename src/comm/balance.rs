@@ -28,7 +28,12 @@ pub fn imbalance(comm: &dyn Comm, nlocal: usize) -> f64 {
 /// [`super::Decomposition::with_splits`] takes them) that balance the local
 /// atoms of all ranks along each dimension of `dims`; the other dimensions
 /// keep the current cuts. Collective: every rank must call it.
-pub fn shift_splits(comm: &dyn Comm, atoms: &Atoms, domain: &Domain, dims: &[usize]) -> [Vec<f64>; 3] {
+pub fn shift_splits(
+    comm: &dyn Comm,
+    atoms: &Atoms,
+    domain: &Domain,
+    dims: &[usize],
+) -> [Vec<f64>; 3] {
     let current = comm.decomposition().map(|d| d.splits().clone());
     let mut splits = current.unwrap_or_else(|| [vec![0.0, 1.0], vec![0.0, 1.0], vec![0.0, 1.0]]);
     let (lo, len) = (domain.lo(), domain.lengths());

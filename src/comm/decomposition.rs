@@ -429,7 +429,10 @@ mod tests {
             Decomposition::grid_for(4, &dom, [Some(1), None, None]),
             Some([1, 2, 2])
         );
-        assert_eq!(Decomposition::grid_for(4, &dom, [Some(3), None, None]), None);
+        assert_eq!(
+            Decomposition::grid_for(4, &dom, [Some(3), None, None]),
+            None
+        );
         let d = Decomposition::new(&dom, [2, 1, 1], 1).unwrap();
         assert_eq!((d.sublo().x, d.subhi().x), (1.0, 2.0));
         assert_eq!(d.neighbor(0, Dir::Upper), Some(0));

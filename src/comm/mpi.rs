@@ -84,10 +84,14 @@ trait CommunicatorAll {
 impl<C: Communicator> CommunicatorAll for C {
     fn sendrecv(&self, send: &[f64], to: Option<usize>, recv: &mut Vec<f64>, from: Option<usize>) {
         mpi::request::scope(|scope| {
-            let request =
-                to.map(|t| self.process_at_rank(t as i32).immediate_send_with_tag(scope, send, TAG));
+            let request = to.map(|t| {
+                self.process_at_rank(t as i32)
+                    .immediate_send_with_tag(scope, send, TAG)
+            });
             if let Some(f) = from {
-                let (v, _) = self.process_at_rank(f as i32).receive_vec_with_tag::<f64>(TAG);
+                let (v, _) = self
+                    .process_at_rank(f as i32)
+                    .receive_vec_with_tag::<f64>(TAG);
                 *recv = v;
             }
             if let Some(r) = request {
@@ -188,9 +192,13 @@ pub fn launcher_size() -> Option<(&'static str, usize)> {
 /// Ranks of this job on this node (Open MPI and MPICH announce it), for
 /// the default thread count.
 pub fn local_ranks() -> Option<usize> {
-    ["OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS", "PMI_LOCAL_SIZE"]
-        .iter()
-        .find_map(|&name| std::env::var(name).ok()?.trim().parse().ok())
+    [
+        "OMPI_COMM_WORLD_LOCAL_SIZE",
+        "MPI_LOCALNRANKS",
+        "PMI_LOCAL_SIZE",
+    ]
+    .iter()
+    .find_map(|&name| std::env::var(name).ok()?.trim().parse().ok())
 }
 
 /// MPI once per process, when a launcher started it; `Ok(None)` when no

@@ -106,19 +106,30 @@ impl<T: Transport> StagedComm<T> {
         // The automatic grid is chosen once, for the first box, and kept
         // while the box changes (shrink-wrapping), as LAMMPS does.
         let chosen = match &self.decomposition {
-            Some(d) if d.grid().iter().zip(&self.grid).all(|(g, f)| f.is_none_or(|f| f == *g)) => {
+            Some(d)
+                if d.grid()
+                    .iter()
+                    .zip(&self.grid)
+                    .all(|(g, f)| f.is_none_or(|f| f == *g)) =>
+            {
                 Some(d.grid())
             }
             _ => Decomposition::grid_for(size, domain, self.grid),
         };
         let Some(grid) = chosen else {
-            let show = self.grid.map(|g| g.map_or("*".to_string(), |g| g.to_string()));
+            let show = self
+                .grid
+                .map(|g| g.map_or("*".to_string(), |g| g.to_string()));
             return Err(CommError::Decomposition(format!(
                 "no processor grid {} x {} x {} has {size} ranks{}",
                 show[0],
                 show[1],
                 show[2],
-                if domain.dimension() == 2 { " (2d: one rank in z)" } else { "" }
+                if domain.dimension() == 2 {
+                    " (2d: one rank in z)"
+                } else {
+                    ""
+                }
             )));
         };
         let topology_changed = self

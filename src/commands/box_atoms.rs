@@ -2,13 +2,13 @@
 //! `mass`, `displace_atoms`.
 
 use super::args::Args;
-use crate::comm::ReduceOp;
 use super::atom_util::{
     atom_type, fmt_vec, group_bit, lattice_units, region, require_box, require_no_box, scale,
     type_range, unknown_keyword, value_arg, wrap_and_check,
 };
 use super::park::RanPark;
 use super::CommandEntry;
+use crate::comm::ReduceOp;
 use crate::input::diagnostics::Result;
 use crate::input::evaluate;
 use crate::input::variables::Variable;
@@ -133,10 +133,10 @@ fn create_box(sim: &mut Simulation, args: &Args) -> Result<()> {
         fmt_vec(&domain.lo()),
         fmt_vec(&domain.hi())
     ));
-    sim.engine
-        .comm
-        .setup(&domain)
-        .map_err(|e| args.error(e.to_string()).hint("see docs/commands/processors.md"))?;
+    sim.engine.comm.setup(&domain).map_err(|e| {
+        args.error(e.to_string())
+            .hint("see docs/commands/processors.md")
+    })?;
     if let Some(d) = sim.engine.comm.decomposition() {
         let g = d.grid();
         if sim.engine.comm.size() > 1 {
@@ -585,7 +585,10 @@ fn random_atoms(
     let mut out: Created = Vec::new();
     let existing: Vec<Vector3<f64>> = {
         let a = &sim.system.atoms;
-        let mine: Vec<f64> = a.x[..a.nlocal].iter().flat_map(|x| x.iter().copied()).collect();
+        let mine: Vec<f64> = a.x[..a.nlocal]
+            .iter()
+            .flat_map(|x| x.iter().copied())
+            .collect();
         sim.engine
             .comm
             .allgather(&mine)
@@ -689,7 +692,10 @@ fn delete_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
     if compress {
         // New tags 1..N in the order of the old ones (of all ranks): the
         // same whatever the number of ranks or the storage order.
-        let mine: Vec<f64> = atoms.tag[..atoms.nlocal].iter().map(|&t| t as f64).collect();
+        let mine: Vec<f64> = atoms.tag[..atoms.nlocal]
+            .iter()
+            .map(|&t| t as f64)
+            .collect();
         let mut all: Vec<i64> = comm.allgather(&mine).iter().map(|&t| t as i64).collect();
         all.sort_unstable();
         for t in &mut atoms.tag[..atoms.nlocal] {

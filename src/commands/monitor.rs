@@ -473,8 +473,11 @@ impl RunMonitor for SimMonitor<'_> {
                 .console
                 .line(&thermo::loop_time_line(summary, engine.comm.size()));
             self.sim.console.line("");
-            let lines =
-                thermo::timing_breakdown(&engine.timers, summary.loop_seconds, engine.comm.as_ref());
+            let lines = thermo::timing_breakdown(
+                &engine.timers,
+                summary.loop_seconds,
+                engine.comm.as_ref(),
+            );
             for l in lines {
                 self.sim.console.line(&l);
             }

@@ -70,7 +70,9 @@ fn processors(sim: &mut Simulation, args: &Args) -> Result<()> {
                 "the grid does not fit the {size} rank{} of this run",
                 if size == 1 { "" } else { "s" }
             ))
-            .expected(format!("counts whose product is {size} (or divides it, with *)")));
+            .expected(format!(
+                "counts whose product is {size} (or divides it, with *)"
+            )));
     }
     sim.engine.comm.set_grid(grid);
     Ok(())
@@ -88,7 +90,11 @@ fn dims_of(args: &Args, i: usize, dimension: usize) -> Result<Vec<usize>> {
             _ => {
                 return Err(args
                     .error_at(i, format!("'{text}' is not a set of dimensions"))
-                    .expected(if dimension == 3 { "letters of xyz" } else { "letters of xy (2d)" }))
+                    .expected(if dimension == 3 {
+                        "letters of xyz"
+                    } else {
+                        "letters of xy (2d)"
+                    }))
             }
         };
         if dims.contains(&d) {
@@ -108,13 +114,19 @@ pub fn shift_arguments(args: &Args, first: usize, dimension: usize) -> Result<Ve
     let niter = args.int(first + 1, "the iteration count")?;
     if niter < 1 {
         return Err(args
-            .error_at(first + 1, format!("iterations must be at least 1, got {niter}"))
+            .error_at(
+                first + 1,
+                format!("iterations must be at least 1, got {niter}"),
+            )
             .expected("Niter >= 1"));
     }
     let stop = args.f64(first + 2, "the stopping threshold")?;
     if stop < 1.0 {
         return Err(args
-            .error_at(first + 2, format!("stopthresh must be at least 1.0, got {stop}"))
+            .error_at(
+                first + 2,
+                format!("stopthresh must be at least 1.0, got {stop}"),
+            )
             .expected("a ratio of max to average >= 1.0"));
     }
     Ok(dims)
@@ -159,7 +171,8 @@ fn balance(sim: &mut Simulation, args: &Args) -> Result<()> {
     if let Some(d) = sim.engine.comm.decomposition() {
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             let cuts: Vec<String> = d.splits()[k].iter().map(|c| format!("{c:.6}")).collect();
-            sim.console.line(&format!("  {axis} cuts: {}", cuts.join(" ")));
+            sim.console
+                .line(&format!("  {axis} cuts: {}", cuts.join(" ")));
         }
     }
     Ok(())
@@ -234,7 +247,10 @@ fn write_state(sim: &mut Simulation, args: &Args) -> Result<()> {
     if path != "none" {
         let write = || -> std::io::Result<()> {
             let mut f = std::io::BufWriter::new(std::fs::File::create(&path)?);
-            writeln!(f, "# tag x y z vx vy vz rho sxx syx szx sxy syy szy sxz syz szz")?;
+            writeln!(
+                f,
+                "# tag x y z vx vy vz rho sxx syx szx sxy syy szy sxz syz szz"
+            )?;
             for r in &rows {
                 let cols: Vec<String> = r[1..].iter().map(|v| format!("{v:e}")).collect();
                 writeln!(f, "{} {}", r[0] as i64, cols.join(" "))?;

@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, parallel, region, run_setup, set, setup, variable,
-    velocity, CommandEntry,
+    box_atoms, flow, group, lattice, output, output_setup, parallel, region, run_setup, set, setup,
+    variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.

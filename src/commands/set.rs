@@ -63,6 +63,25 @@ fn set(sim: &mut Simulation, args: &Args) -> Result<()> {
         }
     };
     sim.console.line("Setting atom values ...");
+    // Values are checked on the ranks that own the selected atoms: agree on
+    // the outcome before the counts are summed over ranks.
+    let mut counts = Vec::new();
+    let applied = apply(sim, args, &selected, &mut counts).map_err(|e| e.in_command("set"));
+    sim.agree(applied)?;
+    for (count, key) in counts {
+        report(sim, count, key);
+    }
+    Ok(())
+}
+
+/// Applies the keywords from argument 2 to the `selected` atoms; records
+/// (atoms set, keyword) for each keyword.
+fn apply(
+    sim: &mut Simulation,
+    args: &Args,
+    selected: &[usize],
+    counts: &mut Vec<(usize, &'static str)>,
+) -> Result<()> {
     let mut moved = false;
     let mut i = 2;
     while i < args.len() {
@@ -99,19 +118,19 @@ fn set(sim: &mut Simulation, args: &Args) -> Result<()> {
                 *flag = Some(f);
             }
             let a = &mut sim.system.atoms;
-            for &j in &selected {
+            for &j in selected {
                 for (d, flag) in flags.iter().enumerate() {
                     if let Some(f) = flag {
                         a.image[j][d] = *f;
                     }
                 }
             }
-            report(sim, selected.len(), key);
+            counts.push((selected.len(), KEYWORDS[k]));
             i += 4;
             continue;
         }
         let value = value_arg(sim, args, i + 1, "a value", false, true)?;
-        for &j in &selected {
+        for &j in selected {
             let v = value.at(j, 1.0);
             check_value(sim, args, i + 1, key, v).map_err(|e| match value {
                 Value::PerAtom(_) => {
@@ -136,7 +155,7 @@ fn set(sim: &mut Simulation, args: &Args) -> Result<()> {
             }
         }
         moved |= matches!(key, "x" | "y" | "z");
-        report(sim, selected.len(), key);
+        counts.push((selected.len(), KEYWORDS[k]));
         i += 2;
     }
     if moved {

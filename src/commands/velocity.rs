@@ -107,7 +107,12 @@ fn options(args: &Args, first: usize) -> Result<Options> {
 fn velocity(sim: &mut Simulation, args: &Args) -> Result<()> {
     args.count(2, usize::MAX)?;
     require_box(sim, args)?;
-    if sim.system.atoms.nlocal == 0 {
+    if sim
+        .engine
+        .comm
+        .allreduce_sum(sim.system.atoms.nlocal as f64)
+        == 0.0
+    {
         return Err(args
             .error("velocity command with no atoms existing")
             .hint("create atoms first with create_atoms"));

@@ -439,8 +439,11 @@ impl RunMonitor for BasicMonitor<'_> {
             self.console
                 .line(&thermo::loop_time_line(summary, engine.comm.size()));
             self.console.line("");
-            let lines =
-                thermo::timing_breakdown(&engine.timers, summary.loop_seconds, engine.comm.as_ref());
+            let lines = thermo::timing_breakdown(
+                &engine.timers,
+                summary.loop_seconds,
+                engine.comm.as_ref(),
+            );
             for l in lines {
                 self.console.line(&l);
             }

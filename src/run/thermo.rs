@@ -13,10 +13,10 @@
 //! potential energy, and the adaptive time step makes `time` and `dt`
 //! the useful columns).
 
+use super::engine::Timers;
 use super::monitor::{Evaluator, Quantity};
 use super::RunSummary;
 use crate::comm::Comm;
-use super::engine::Timers;
 use crate::system::atoms::Atoms;
 use crate::system::lattice::Units;
 use rayon::prelude::*;
@@ -401,7 +401,10 @@ pub fn timing_breakdown(timers: &Timers, loop_seconds: f64, comm: &dyn Comm) -> 
     let ranks = comm.size();
     let total = comm.allreduce_sum(loop_seconds) / ranks as f64;
     let mut lines = vec![
-        format!("MPI task timing breakdown ({ranks} rank{}):", if ranks == 1 { "" } else { "s" }),
+        format!(
+            "MPI task timing breakdown ({ranks} rank{}):",
+            if ranks == 1 { "" } else { "s" }
+        ),
         "Section |  min time  |  avg time  |  max time  |%imbal | %total".to_string(),
         "---------------------------------------------------------------".to_string(),
     ];
@@ -410,8 +413,16 @@ pub fn timing_breakdown(timers: &Timers, loop_seconds: f64, comm: &dyn Comm) -> 
         let min = column.clone().fold(f64::INFINITY, f64::min);
         let max = column.clone().fold(0.0, f64::max);
         let avg = column.sum::<f64>() / ranks as f64;
-        let imbal = if avg > 0.0 { 100.0 * (max / avg - 1.0) } else { 0.0 };
-        let share = if total > 0.0 { 100.0 * avg / total } else { 0.0 };
+        let imbal = if avg > 0.0 {
+            100.0 * (max / avg - 1.0)
+        } else {
+            0.0
+        };
+        let share = if total > 0.0 {
+            100.0 * avg / total
+        } else {
+            0.0
+        };
         lines.push(format!(
             "{name:<8}| {min:<10.4} | {avg:<10.4} | {max:<10.4} | {imbal:5.1} | {share:6.2}"
         ));

@@ -30,7 +30,10 @@ fn create(fa: &FixArgs) -> Result<Box<dyn Fix>> {
     let thresh = args.f64(FIRST + 1, "the imbalance threshold")?;
     if thresh < 1.0 {
         return Err(args
-            .error_at(FIRST + 1, format!("thresh must be at least 1.0, got {thresh}"))
+            .error_at(
+                FIRST + 1,
+                format!("thresh must be at least 1.0, got {thresh}"),
+            )
             .expected("a ratio of max to average atoms per rank >= 1.0"));
     }
     args.choice(FIRST + 2, "balance style", &["shift"])?;

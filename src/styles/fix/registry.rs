@@ -1,7 +1,8 @@
 //! Fix styles by name.
 
 use super::{
-    ave_chunk, ave_time, balance, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular, sph_wall,
+    ave_chunk, ave_time, balance, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular,
+    sph_wall,
 };
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
