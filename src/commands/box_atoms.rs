@@ -723,29 +723,43 @@ fn overlap_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
     let Some(domain) = sim.system.domain.as_ref() else {
         return Ok(Vec::new());
     };
+    // Every rank runs the search over the atoms of all ranks (in tag order,
+    // as with one rank) and removes its own.
     let atoms = &sim.system.atoms;
     let n = atoms.nlocal;
-    let bins = Bins::new(domain, &atoms.x[..n], cutoff);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&i| atoms.tag[i]);
-    let mut remove = vec![false; n];
+    let mut mine = Vec::with_capacity(5 * n);
+    for i in 0..n {
+        mine.extend_from_slice(&[atoms.tag[i] as f64, f64::from(atoms.mask[i])]);
+        mine.extend_from_slice(atoms.x[i].as_slice());
+    }
+    let all = sim.engine.comm.allgather(&mine);
+    let rows: Vec<&[f64]> = all.chunks_exact(5).collect();
+    let tags: Vec<i64> = rows.iter().map(|r| r[0] as i64).collect();
+    let masks: Vec<u32> = rows.iter().map(|r| r[1] as u32).collect();
+    let x: Vec<Vector3<f64>> = rows
+        .iter()
+        .map(|r| Vector3::from_column_slice(&r[2..]))
+        .collect();
+    let bins = Bins::new(domain, &x, cutoff);
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by_key(|&i| tags[i]);
+    let mut gone = vec![false; x.len()];
     let cut2 = cutoff * cutoff;
     for &i in &order {
-        if atoms.mask[i] & g1 == 0 {
+        if masks[i] & g1 == 0 {
             continue;
         }
-        let hit = bins.neighbours(domain, &atoms.x[i]).into_iter().any(|j| {
+        let hit = bins.neighbours(domain, &x[i]).into_iter().any(|j| {
             j != i
-                && !remove[j]
-                && atoms.mask[j] & g2 != 0
-                && domain
-                    .minimum_image(&(atoms.x[i] - atoms.x[j]))
-                    .norm_squared()
-                    < cut2
+                && !gone[j]
+                && masks[j] & g2 != 0
+                && domain.minimum_image(&(x[i] - x[j])).norm_squared() < cut2
         });
-        remove[i] = hit;
+        gone[i] = hit;
     }
-    Ok(remove)
+    let removed: std::collections::HashSet<i64> =
+        (0..x.len()).filter(|&k| gone[k]).map(|k| tags[k]).collect();
+    Ok((0..n).map(|i| removed.contains(&atoms.tag[i])).collect())
 }
 
 /// A regular grid of cells at least `cutoff` wide over the box, for the
@@ -861,11 +875,21 @@ fn random_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
     let mut random = RanPark::new(seed).map_err(|m| args.error_at(6, m))?;
     let atoms = &sim.system.atoms;
     let n = atoms.nlocal;
-    let mut candidates: Vec<usize> = (0..n)
+    let candidates: Vec<usize> = (0..n)
         .filter(|&i| atoms.mask[i] & bit != 0 && reg.is_none_or(|r| r.contains(&atoms.x[i])))
         .collect();
-    candidates.sort_by_key(|&i| atoms.tag[i]);
-    let m = candidates.len();
+    // The draws run over the candidates of all ranks in tag order, so the
+    // same atoms go for any number of ranks.
+    let mine: Vec<f64> = candidates.iter().map(|&i| atoms.tag[i] as f64).collect();
+    let mut all: Vec<i64> = sim
+        .engine
+        .comm
+        .allgather(&mine)
+        .iter()
+        .map(|&t| t as i64)
+        .collect();
+    all.sort_unstable();
+    let m = all.len();
     if by_count {
         if value < 0.0 || value.fract() != 0.0 {
             return Err(args
@@ -885,20 +909,20 @@ fn random_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
             .error_at(2, format!("fraction must be between 0 and 1, got {value}"))
             .expected("a fraction 0 <= f <= 1"));
     }
-    let mut remove = vec![false; n];
+    let mut gone = vec![false; m];
     if exact {
         let k = if by_count {
             value as usize
         } else {
             (value * m as f64) as usize
         };
-        let mut order = candidates.clone();
+        let mut order: Vec<usize> = (0..m).collect();
         for s in 0..k {
             let j = s + ((random.uniform() * (m - s) as f64) as usize).min(m - s - 1);
             order.swap(s, j);
         }
-        for &i in &order[..k] {
-            remove[i] = true;
+        for &g in &order[..k] {
+            gone[g] = true;
         }
     } else {
         let p = if by_count {
@@ -910,8 +934,14 @@ fn random_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
         } else {
             value
         };
-        for &i in &candidates {
-            remove[i] = random.uniform() <= p;
+        for g in gone.iter_mut() {
+            *g = random.uniform() <= p;
+        }
+    }
+    let mut remove = vec![false; n];
+    for &i in &candidates {
+        if let Ok(g) = all.binary_search(&atoms.tag[i]) {
+            remove[i] = gone[g];
         }
     }
     Ok(remove)

@@ -130,18 +130,21 @@ fn velocity(sim: &mut Simulation, args: &Args) -> Result<()> {
     let a = &sim.system.atoms;
     let members: Vec<usize> = (0..a.nlocal).filter(|&i| a.mask[i] & bit != 0).collect();
     if styles[style] != "set" && styles[style] != "ramp" {
-        if let Some(&i) = members.iter().find(|&&i| a.mass[i] <= 0.0) {
-            return Err(args
-                .error(format!(
-                    "atom {} (type {}) has no mass",
-                    a.tag[i], a.kind[i]
-                ))
-                .expected("a positive mass for every atom of the group")
-                .hint(format!(
-                    "set it with mass {} VALUE (existing atoms of the type get it too)",
-                    a.kind[i]
-                )));
-        }
+        // Masses are checked where the atoms live: agree before the sums
+        // over ranks.
+        let massless = members.iter().find(|&&i| a.mass[i] <= 0.0).map(|&i| {
+            args.error(format!(
+                "atom {} (type {}) has no mass",
+                a.tag[i], a.kind[i]
+            ))
+            .expected("a positive mass for every atom of the group")
+            .hint(format!(
+                "set it with mass {} VALUE (existing atoms of the type get it too)",
+                a.kind[i]
+            ))
+            .in_command("velocity")
+        });
+        sim.agree(massless.map_or(Ok(()), Err))?;
     }
     match styles[style] {
         "create" => create(sim, args, &members, &o),
@@ -154,7 +157,7 @@ fn velocity(sim: &mut Simulation, args: &Args) -> Result<()> {
         "ramp" => ramp(sim, args, &members, &o),
         _ => {
             let angular = args.choice(2, "what to zero", &["linear", "angular"])? == 1;
-            if members.is_empty() {
+            if sim.engine.comm.allreduce_sum(members.len() as f64) == 0.0 {
                 return Err(args.error_at(0, "cannot zero the momentum of an empty group"));
             }
             if angular {
@@ -180,15 +183,41 @@ fn check_temperature(args: &Args, i: usize, t: f64) -> Result<()> {
 pub fn temperature(sim: &Simulation, members: &[usize]) -> f64 {
     let a = &sim.system.atoms;
     let dim = sim.system.dimension as f64;
-    let dof = dim * members.len() as f64 - dim;
+    let sums = tag_order_sums(sim, members, 2, |i, row| {
+        row.extend_from_slice(&[1.0, a.mass[i] * a.v[i].norm_squared()]);
+    });
+    let dof = dim * sums[0] - dim;
     if dof <= 0.0 {
         return 0.0;
     }
-    let sum: f64 = members
-        .iter()
-        .map(|&i| a.mass[i] * a.v[i].norm_squared())
-        .sum();
-    sum * mvv2e(sim.system.units) / (dof * boltzmann(sim.system.units))
+    sums[1] * mvv2e(sim.system.units) / (dof * boltzmann(sim.system.units))
+}
+
+/// Column sums of `width` values per member atom (`row` appends them),
+/// over all ranks, added in tag order: the same bits for any number of
+/// ranks or storage order.
+fn tag_order_sums(
+    sim: &Simulation,
+    members: &[usize],
+    width: usize,
+    row: impl Fn(usize, &mut Vec<f64>),
+) -> Vec<f64> {
+    let tags = &sim.system.atoms.tag;
+    let mut mine = Vec::with_capacity(members.len() * (width + 1));
+    for &i in members {
+        mine.push(tags[i] as f64);
+        row(i, &mut mine);
+    }
+    let all = sim.engine.comm.allgather(&mine);
+    let mut rows: Vec<&[f64]> = all.chunks_exact(width + 1).collect();
+    rows.sort_by(|p, q| p[0].total_cmp(&q[0]));
+    let mut sums = vec![0.0; width];
+    for r in rows {
+        for (s, v) in sums.iter_mut().zip(&r[1..]) {
+            *s += v;
+        }
+    }
+    sums
 }
 
 fn rescale(sim: &mut Simulation, args: &Args, members: &[usize], t_new: f64) -> Result<()> {
@@ -240,7 +269,11 @@ fn create(sim: &mut Simulation, args: &Args, members: &[usize], o: &Options) -> 
             // it is in the group: the same velocities for any decomposition.
             let mut by_tag: Vec<usize> = members.to_vec();
             by_tag.sort_by_key(|&i| a.tag[i]);
-            let max_tag = a.max_tag();
+            let max_tag = sim
+                .engine
+                .comm
+                .allreduce(a.max_tag() as f64, crate::comm::ReduceOp::Max)
+                as i64;
             let mut next = by_tag.iter().peekable();
             for tag in 1..=max_tag {
                 let v = draw(&mut random);
@@ -261,6 +294,10 @@ fn create(sim: &mut Simulation, args: &Args, members: &[usize], o: &Options) -> 
         }
         1 => {
             // LAMMPS: seed + rank, 100 warm-up draws, local order.
+            let rank = sim.engine.comm.rank() as i64;
+            if let Ok(r) = RanPark::new(seed + rank) {
+                random = r;
+            }
             for _ in 0..100 {
                 random.uniform();
             }
@@ -279,10 +316,10 @@ fn create(sim: &mut Simulation, args: &Args, members: &[usize], o: &Options) -> 
             }
         }
     }
-    if o.mom && !members.is_empty() {
+    if o.mom {
         zero_momentum(sim, members);
     }
-    if o.rot && !members.is_empty() {
+    if o.rot {
         zero_rotation(sim, members);
     }
     rescale(sim, args, members, t)?;
@@ -295,13 +332,16 @@ fn create(sim: &mut Simulation, args: &Args, members: &[usize], o: &Options) -> 
 }
 
 fn zero_momentum(sim: &mut Simulation, members: &[usize]) {
-    let a = &mut sim.system.atoms;
-    let mass: f64 = members.iter().map(|&i| a.mass[i]).sum();
-    if mass <= 0.0 {
+    let a = &sim.system.atoms;
+    let s = tag_order_sums(sim, members, 4, |i, row| {
+        let p = a.v[i] * a.mass[i];
+        row.extend_from_slice(&[a.mass[i], p.x, p.y, p.z]);
+    });
+    if s[0] <= 0.0 {
         return;
     }
-    let p: Vector3<f64> = members.iter().map(|&i| a.v[i] * a.mass[i]).sum();
-    let vcm = p / mass;
+    let vcm = Vector3::new(s[1], s[2], s[3]) / s[0];
+    let a = &mut sim.system.atoms;
     for &i in members {
         a.v[i] -= vcm;
     }
@@ -311,32 +351,31 @@ fn zero_rotation(sim: &mut Simulation, members: &[usize]) {
     let Some(domain) = sim.system.domain.clone() else {
         return;
     };
-    let a = &mut sim.system.atoms;
-    let mass: f64 = members.iter().map(|&i| a.mass[i]).sum();
-    if mass <= 0.0 {
+    let a = &sim.system.atoms;
+    let unwrapped: Vec<Vector3<f64>> = (0..a.nlocal)
+        .map(|i| domain.unwrap(&a.x[i], &a.image[i]))
+        .collect();
+    let s = tag_order_sums(sim, members, 4, |i, row| {
+        let u = unwrapped[i] * a.mass[i];
+        row.extend_from_slice(&[a.mass[i], u.x, u.y, u.z]);
+    });
+    if s[0] <= 0.0 {
         return;
     }
-    let unwrapped: Vec<Vector3<f64>> = members
-        .iter()
-        .map(|&i| domain.unwrap(&a.x[i], &a.image[i]))
-        .collect();
-    let xcm: Vector3<f64> = members
-        .iter()
-        .zip(&unwrapped)
-        .map(|(&i, u)| u * a.mass[i])
-        .sum::<Vector3<f64>>()
-        / mass;
-    let mut angmom = Vector3::zeros();
-    let mut inertia = Matrix3::zeros();
-    for (&i, u) in members.iter().zip(&unwrapped) {
-        let r = u - xcm;
+    let xcm = Vector3::new(s[1], s[2], s[3]) / s[0];
+    let s = tag_order_sums(sim, members, 12, |i, row| {
+        let r = unwrapped[i] - xcm;
         let m = a.mass[i];
-        angmom += r.cross(&a.v[i]) * m;
-        inertia += (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m;
-    }
+        row.extend_from_slice((r.cross(&a.v[i]) * m).as_slice());
+        let inertia = (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m;
+        row.extend_from_slice(inertia.as_slice());
+    });
+    let angmom = Vector3::from_column_slice(&s[..3]);
+    let inertia = Matrix3::from_column_slice(&s[3..]);
     let omega = angular_velocity(&inertia, &angmom);
-    for (&i, u) in members.iter().zip(&unwrapped) {
-        let r = u - xcm;
+    let a = &mut sim.system.atoms;
+    for &i in members {
+        let r = unwrapped[i] - xcm;
         a.v[i] -= omega.cross(&r);
     }
 }
