@@ -30,8 +30,7 @@ group wall type 2
 delete_atoms overlap 0.0101 grain wall
 delete_atoms random fraction 0.1 no grain NULL 4821
 velocity grain create 1e18 4928459 loop all mom yes rot yes dist gaussian
-variable px equal vcm(grain,x)*mass(grain)
-print \"atoms $(atoms) grain $(count(grain)) px $(v_px:%.3e)\"
+print \"atoms $(atoms) grain $(count(grain))\"
 pair_style sph/granular 0.012
 pair_coeff * * rho0 1550 kappa 1e5 mu_s 0.3
 pair_coeff 2 2 wall yes mode slip
