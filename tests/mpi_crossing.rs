@@ -2,7 +2,8 @@
 //! block of grains translating at ~20 m/s for 250 steps of 2e-4 s (about 10
 //! box lengths in x, 7.5 in y, 6 in z; every step migrates atoms) keeps its
 //! atom count, its tags 1..N and its momentum, and ends in bitwise the same
-//! state on 1, 2 and 4 ranks (grids 2x1x1, 2x2x1, 1x2x2 and automatic).
+//! state on 1, 2 and 4 ranks (grids 2x1x1, 1x2x1, 2x2x1, 1x2x2 and automatic)
+//! and with 1 or 2 threads per rank.
 
 mod mpi_support;
 
@@ -65,12 +66,15 @@ fn atoms_crossing_ranks_and_periodic_faces_keep_count_tags_and_momentum() {
     std::fs::write(dir.join("in.cross"), SCRIPT).unwrap();
     let limit = Duration::from_secs(120);
     let mut hashes = Vec::new();
-    for (ranks, grid) in [
-        (None, "*"),
-        (Some(2), "2 1 1"),
-        (Some(4), "2 2 1"),
-        (Some(4), "1 2 2"),
-        (Some(4), "*"),
+    // Hybrid runs too: 1 rank x 2 threads and 2 ranks x 2 threads.
+    for (ranks, grid, threads) in [
+        (None, "*", "1"),
+        (Some(1), "*", "2"),
+        (Some(2), "2 1 1", "1"),
+        (Some(2), "1 2 1", "2"),
+        (Some(4), "2 2 1", "1"),
+        (Some(4), "1 2 2", "1"),
+        (Some(4), "*", "1"),
     ] {
         let line = if grid == "*" {
             String::new()

@@ -440,4 +440,48 @@ mod tests {
         assert!(!d.crosses_boundary(0, Dir::Lower));
         assert!(Decomposition::new(&dom, [2, 1, 1], 2).is_err());
     }
+
+    #[test]
+    fn every_position_has_one_owner_and_migration_takes_the_short_way() {
+        let dom = unit_box([[P, P], [F, F], [F, F]]);
+        let ranks: Vec<Decomposition> = (0..4)
+            .map(|r| Decomposition::new(&dom, [4, 1, 1], r).unwrap())
+            .collect();
+        // x in [0, 2): slices of 0.5; the edge 0.5 belongs to rank 1.
+        for x in [0.0, 0.3, 0.5, 0.999_999, 1.0, 1.5, 1.999_999] {
+            let p = Vector3::new(x, 0.5, 0.5);
+            let owners: Vec<usize> = (0..4).filter(|&r| ranks[r].owns(&p)).collect();
+            assert_eq!(owners, vec![ranks[0].owner(&p)], "x = {x}");
+        }
+        assert_eq!(ranks[0].owner_coord(0, 0.5), 1);
+        // Beyond the box (shrink-wrapped faces): the edge slices own it.
+        assert_eq!(ranks[0].owner_coord(0, -3.0), 0);
+        assert_eq!(ranks[0].owner_coord(0, 7.0), 3);
+        // Periodic ring of 4: from rank 3, an atom wrapped to x = 0.1 (rank
+        // 0) goes up through the periodic face, not down through ranks 2, 1.
+        assert_eq!(ranks[3].migration(0, 0.1), Some(Dir::Upper));
+        assert_eq!(ranks[0].migration(0, 1.9), Some(Dir::Lower));
+        assert_eq!(ranks[1].migration(0, 1.2), Some(Dir::Upper));
+        assert_eq!(ranks[1].migration(0, 0.7), None);
+    }
+
+    #[test]
+    fn balance_cuts_move_the_sub_boxes() {
+        let dom = unit_box([[P, P], [P, P], [F, F]]);
+        let splits = [vec![0.0, 0.25, 1.0], vec![0.0, 1.0], vec![0.0, 1.0]];
+        let d = Decomposition::new(&dom, [2, 1, 1], 0)
+            .unwrap()
+            .with_splits(&splits)
+            .unwrap();
+        // 0.25 of the length 2.
+        assert_eq!((d.sublo().x, d.subhi().x), (0.0, 0.5));
+        assert_eq!(d.owner_coord(0, 0.6), 1);
+        // The thinnest slice (0.5) sets the hops: a cutoff of 0.6 needs 2.
+        assert_eq!(d.hops(0, 0.6), 2);
+        let bad = [vec![0.0, 1.2, 1.0], vec![0.0, 1.0], vec![0.0, 1.0]];
+        assert!(Decomposition::new(&dom, [2, 1, 1], 0)
+            .unwrap()
+            .with_splits(&bad)
+            .is_err());
+    }
 }
