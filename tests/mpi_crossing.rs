@@ -85,7 +85,7 @@ fn atoms_crossing_ranks_and_periodic_faces_keep_count_tags_and_momentum() {
             &dir,
             ranks,
             &[
-                "-in", "in.cross", "-log", "none", "-nt", "1", "-var", "grid", &line,
+                "-in", "in.cross", "-log", "none", "-nt", threads, "-var", "grid", &line,
             ],
             limit,
         );
