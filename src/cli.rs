@@ -279,6 +279,18 @@ fn interpret(args: &[String]) -> i32 {
             return 1;
         }
     };
+    #[cfg(not(feature = "mpi"))]
+    if let Some((variable, n)) = crate::comm::launcher_size().filter(|&(_, n)| n > 1) {
+        eprint!(
+            "{}",
+            Diagnostic::new(format!(
+                "a launcher started talus as one of {n} ranks ({variable}={n}), but this \
+                 talus was built without MPI and would run {n} separate copies"
+            ))
+            .hint("build with the default features (cargo build --release) to run under mpirun")
+        );
+        return 1;
+    }
     let (rank, ranks) = {
         let c = crate::comm::world_comm([None; 3]);
         (c.rank(), c.size())

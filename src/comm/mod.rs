@@ -42,6 +42,18 @@ use nalgebra::Vector3;
 use std::fmt;
 use std::ops::{BitOr, BitOrAssign};
 
+/// Environment variables through which launchers announce the job size
+/// (Open MPI, MPICH/Hydra and Slurm's PMI, PMIx).
+const SIZE_VARIABLES: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"];
+
+/// The job size a launcher announced, and the variable that said so.
+pub fn launcher_size() -> Option<(&'static str, usize)> {
+    SIZE_VARIABLES.iter().find_map(|&name| {
+        let n = std::env::var(name).ok()?.trim().parse().ok()?;
+        Some((name, n))
+    })
+}
+
 /// The communicator of this process: [`mpi::MpiComm`] over
 /// `MPI_COMM_WORLD` when MPI is initialised with more than one rank, else
 /// the serial one. `grid` fixes the processor grid (`processors`).

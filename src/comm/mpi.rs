@@ -177,18 +177,6 @@ impl MpiComm {
     }
 }
 
-/// Environment variables through which launchers announce the job size
-/// (Open MPI, MPICH/Hydra and Slurm's PMI, PMIx).
-const SIZE_VARIABLES: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"];
-
-/// The job size a launcher announced, and the variable that said so.
-pub fn launcher_size() -> Option<(&'static str, usize)> {
-    SIZE_VARIABLES.iter().find_map(|&name| {
-        let n = std::env::var(name).ok()?.trim().parse().ok()?;
-        Some((name, n))
-    })
-}
-
 /// Ranks of this job on this node (Open MPI and MPICH announce it), for
 /// the default thread count.
 pub fn local_ranks() -> Option<usize> {
@@ -208,7 +196,7 @@ pub fn local_ranks() -> Option<usize> {
 /// `mpirun` of another MPI implementation, which starts N separate
 /// single-rank jobs).
 pub fn init_from_launcher() -> Result<Option<Universe>, String> {
-    let Some((variable, announced)) = launcher_size() else {
+    let Some((variable, announced)) = super::launcher_size() else {
         return Ok(None);
     };
     let Some((universe, _)) = mpi::initialize_with_threading(mpi::Threading::Serialized) else {
