@@ -1,6 +1,7 @@
 //! The simulation: owns all state, reads scripts and dispatches each command
 //! to its handler in `crate::commands`.
 
+use crate::commands::restart::RestartSettings;
 use crate::commands::{self, args::Args};
 use crate::input::diagnostics::{ChainFrame, Diagnostic, Result};
 use crate::input::expr::FormulaRngs;
@@ -54,6 +55,8 @@ pub struct Simulation {
     pub execute_depth: usize,
     /// The random generators of `random()` and `normal()` in formulas.
     pub rngs: FormulaRngs,
+    /// `restart` settings and what restart files store besides the system.
+    pub restart: RestartSettings,
 }
 
 impl Simulation {
@@ -72,6 +75,7 @@ impl Simulation {
             commands_executed: 0,
             execute_depth: 0,
             rngs: FormulaRngs::new(0),
+            restart: RestartSettings::default(),
         }
     }
 
@@ -79,6 +83,7 @@ impl Simulation {
     pub fn clear(&mut self) {
         self.system = System::default();
         self.engine = Engine::default();
+        self.restart = RestartSettings::default();
     }
 
     /// Reads and executes `file` to its end (or until `quit`).

@@ -13,6 +13,7 @@ pub mod output_setup;
 pub mod park;
 pub mod region;
 pub mod registry;
+pub mod restart;
 pub mod run_setup;
 pub mod set;
 pub mod setup;

@@ -436,7 +436,8 @@ impl RunMonitor for SimMonitor<'_> {
             engine.thermo_every,
             at.last || at.engine_stop.is_some(),
         );
-        if !evaluates && !due {
+        let restart = self.sim.restart.due(system.step);
+        if !evaluates && !due && !restart {
             return Ok(None);
         }
         self.inside(engine, system, |m| {
@@ -445,6 +446,9 @@ impl RunMonitor for SimMonitor<'_> {
             } else {
                 None
             };
+            if restart {
+                super::restart::write_periodic(m.sim).map_err(RunError::Output)?;
+            }
             if due || stop.is_some() {
                 m.thermo_line()?;
             }

@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, region, run_setup, set, setup, variable,
-    velocity, CommandEntry,
+    box_atoms, flow, group, lattice, output, output_setup, region, restart, run_setup, set, setup,
+    variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -34,7 +34,9 @@ pub const COMMANDS: &[CommandEntry] = &[
     run_setup::PAIR_STYLE,
     output::PRINT,
     flow::QUIT,
+    restart::READ_RESTART,
     region::REGION,
+    restart::RESTART,
     run_setup::RUN,
     set::SET,
     run_setup::THERMO,
@@ -46,6 +48,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     setup::UNITS,
     variable::VARIABLE,
     velocity::VELOCITY,
+    restart::WRITE_RESTART,
 ];
 
 /// The command called `name`.

@@ -104,6 +104,7 @@ fn pair_style(sim: &mut Simulation, args: &Args) -> Result<()> {
         (entry.create)(args).map_err(|e| e.hint_if_none(format!("usage: {}", entry.usage)))?;
     sim.engine.pair = Some(pair);
     sim.engine.invalidate();
+    super::restart::record_pair(sim, args, true);
     Ok(())
 }
 
@@ -169,6 +170,7 @@ fn pair_coeff(sim: &mut Simulation, args: &Args) -> Result<()> {
         d
     })?;
     sim.engine.invalidate();
+    super::restart::record_pair(sim, args, false);
     Ok(())
 }
 
@@ -211,12 +213,17 @@ fn fix(sim: &mut Simulation, args: &Args) -> Result<()> {
         system: &sim.system,
         defined: &defined,
     };
-    let made = (entry.create)(&fa).map_err(|e| {
+    let mut made = (entry.create)(&fa).map_err(|e| {
         e.hint_if_none(format!(
             "usage: fix {}",
             entry.usage.trim_start_matches("fix ")
         ))
     })?;
+    if let Some(m) =
+        super::restart::restore_fix(sim, made.as_mut()).map_err(|m| args.error_at(0, m))?
+    {
+        sim.console.line(&m);
+    }
     match existing {
         Some(k) => sim.engine.fixes[k] = made,
         None => sim.engine.fixes.push(made),
@@ -373,6 +380,7 @@ fn run(sim: &mut Simulation, args: &Args) -> Result<()> {
             )));
         }
     }
+    super::restart::discard_unclaimed(sim);
     let mut opts = RunOptions {
         steps: if sim.options.skiprun { 0 } else { steps },
         skip_setup: !pre,

@@ -128,6 +128,10 @@ pub struct Engine {
     pub thermo: ThermoStyle,
     /// A `fix halt ... error soft` stopped a run: later runs take no steps.
     pub halted: bool,
+    /// Steps that are a multiple of one of these always re-neighbour, so
+    /// that atoms are wrapped into the box when a restart file is written
+    /// there (LAMMPS `Neighbor::decide`, restart check).
+    pub reneighbor_every: Vec<u64>,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -150,6 +154,7 @@ impl Default for Engine {
             computes: Vec::new(),
             thermo: ThermoStyle::default(),
             halted: false,
+            reneighbor_every: Vec::new(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
@@ -464,15 +469,18 @@ impl Engine {
         check_atoms(&system.atoms, system.domain.as_ref(), next, false)?;
 
         self.steps_since_build += 1;
+        let forced = (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
         let rebuild = pair.is_some() && {
             let list = &self.list;
             let x = &system.atoms.x[..system.atoms.nlocal];
             let half = 0.5 * self.skin;
-            self.neighbor
-                .policy
-                .should_rebuild(self.steps_since_build, || {
-                    comm.allreduce_or(list.max_displacement_sq(x) > half * half)
-                })
+            forced
+                || self
+                    .neighbor
+                    .policy
+                    .should_rebuild(self.steps_since_build, || {
+                        comm.allreduce_or(list.max_displacement_sq(x) > half * half)
+                    })
         };
         if rebuild {
             self.reneighbor(system).map_err(|e| at_step(e, next))?;

@@ -2,6 +2,7 @@
 //! it acts at, and the loop calls it there, fixes in the order they were
 //! defined.
 
+use super::fix_state::FixState;
 use super::monitor::{Evaluator, Stop};
 use super::{Pair, RunError, WallTable};
 use crate::comm::{Comm, Fields};
@@ -174,4 +175,16 @@ pub trait Fix: Send + Sync {
 
     /// After the last step of a run (LAMMPS `post_run`).
     fn post_run(&mut self) {}
+
+    /// The state to keep in a restart file (LAMMPS `write_restart` of a
+    /// fix); `None` for a fix without state.
+    fn write_state(&self) -> Option<FixState> {
+        None
+    }
+
+    /// Restores what [`Fix::write_state`] wrote, when a script defines a fix
+    /// with the same ID and style after `read_restart`.
+    fn read_state(&mut self, _state: &FixState) -> Result<(), String> {
+        Err(format!("fix style {} keeps no state", self.style()))
+    }
 }

@@ -13,6 +13,7 @@
 pub mod compute;
 pub mod engine;
 pub mod fix;
+pub mod fix_state;
 pub mod monitor;
 pub mod pair;
 pub mod thermo;
@@ -21,6 +22,7 @@ pub mod threads;
 pub use compute::{Chunks, Compute, ComputeInfo};
 pub use engine::{Engine, NeighborSettings, RunOptions, RunSummary};
 pub use fix::{Fix, FixContext, Hooks};
+pub use fix_state::FixState;
 pub use monitor::{Evaluator, Quantity, RunMonitor, Stop};
 pub use pair::{Pair, PairContext};
 

@@ -42,6 +42,9 @@ macro_rules! per_atom_fields {
     };
 }
 
+mod columns;
+pub use columns::Column;
+
 /// The per-atom arrays.
 #[derive(Debug, Clone, Default)]
 pub struct Atoms {

@@ -36,6 +36,25 @@ impl Boundary {
     }
 }
 
+/// Every number of a [`Domain`], for restart files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxState {
+    /// Lower corner.
+    pub lo: Vector3<f64>,
+    /// Upper corner.
+    pub hi: Vector3<f64>,
+    /// Lower corner at creation (bound of `m` faces).
+    pub min_lo: Vector3<f64>,
+    /// Upper corner at creation.
+    pub min_hi: Vector3<f64>,
+    /// Shrink-wrap margin per dimension.
+    pub margin: Vector3<f64>,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Face styles.
+    pub boundary: [[Boundary; 2]; 3],
+}
+
 /// The orthogonal simulation box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Domain {
@@ -120,6 +139,36 @@ impl Domain {
         Ok(domain)
     }
 
+    /// Everything that defines the box, private bounds included (for
+    /// restart files).
+    pub fn state(&self) -> BoxState {
+        BoxState {
+            lo: self.lo,
+            hi: self.hi,
+            min_lo: self.min_lo,
+            min_hi: self.min_hi,
+            margin: self.margin,
+            dimension: self.dimension,
+            boundary: self.boundary,
+        }
+    }
+
+    /// The box of [`Domain::state`], checked as [`Domain::new`] checks.
+    pub fn from_state(s: &BoxState) -> Result<Self, String> {
+        let mut d = Domain::new(s.lo, s.hi, s.dimension, s.boundary)?;
+        if ![s.min_lo, s.min_hi, s.margin]
+            .iter()
+            .all(|v| v.iter().all(|c| c.is_finite()))
+        {
+            return Err("box creation bounds must be finite".into());
+        }
+        d.lo = s.lo;
+        d.hi = s.hi;
+        d.min_lo = s.min_lo;
+        d.min_hi = s.min_hi;
+        d.margin = s.margin;
+        Ok(d)
+    }
     /// Lower corner of the box.
     pub fn lo(&self) -> Vector3<f64> {
         self.lo

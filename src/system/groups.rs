@@ -47,6 +47,21 @@ impl Groups {
         Some(i)
     }
 
+    /// The name of each bit (`None` for a free one), for restart files.
+    pub fn by_bit(&self) -> &[Option<String>] {
+        &self.names
+    }
+
+    /// Groups with the names of [`Groups::by_bit`]; bit 0 must be `all`.
+    pub fn from_bits(names: Vec<Option<String>>) -> Result<Self, String> {
+        if names.len() != MAX_GROUPS || names[0].as_deref() != Some("all") {
+            return Err(format!(
+                "expected {MAX_GROUPS} group slots starting with 'all'"
+            ));
+        }
+        Ok(Self { names })
+    }
+
     /// Names of all existing groups, by bit.
     pub fn names(&self) -> impl Iterator<Item = &str> {
         self.names.iter().filter_map(|n| n.as_deref())

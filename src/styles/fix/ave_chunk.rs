@@ -31,8 +31,9 @@ use super::ave_common::{g, parse_ave, Ave, Combine, OutFile, Schedule, ValueForm
 use super::registry::{FixArgs, FixStyleEntry, FIRST};
 use crate::comm::ReduceOp;
 use crate::input::diagnostics::Result;
+use crate::run::fix_state::StateReader;
 use crate::run::monitor::{Evaluator, Quantity, Source, Stop};
-use crate::run::{Chunks, Fix, Hooks};
+use crate::run::{Chunks, Fix, FixState, Hooks};
 use crate::system::lattice::Units;
 
 /// The registry entry.
@@ -524,6 +525,56 @@ impl Fix for AveChunk {
             .collect()
     }
 
+    fn write_state(&self) -> Option<FixState> {
+        let mut s = FixState::default();
+        self.schedule.write_state(&mut s);
+        s.push_usize(self.nchunk);
+        s.push_f64s(&self.count_many);
+        s.push_f64s(&self.values_many);
+        self.combine.write_state(&mut s);
+        s.push_usize(usize::from(self.last.is_some()));
+        if let Some(out) = &self.last {
+            let c = &out.chunks;
+            s.push_usize(c.count);
+            s.push_usize(c.ncoord);
+            s.push_f64(c.volume.unwrap_or(f64::NAN));
+            s.push_usize(out.rows.len());
+            for row in &out.rows {
+                s.push_f64s(row);
+            }
+            s.push_usize(c.coords.len());
+            for xyz in &c.coords {
+                s.push_f64s(xyz);
+            }
+        }
+        Some(s)
+    }
+
+    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+        let mut r = state.reader();
+        self.schedule.read_state(&mut r)?;
+        let nchunk = r.usize()?;
+        let count_many = r.f64s()?;
+        let values_many = r.f64s()?;
+        let combine = Combine::read_state(&mut r)?;
+        let last = if r.usize()? == 1 {
+            Some(read_output(&mut r)?)
+        } else {
+            None
+        };
+        r.finish()?;
+        if count_many.len() != nchunk || values_many.len() != nchunk * self.values.len() {
+            return Err(format!(
+                "the stored sums do not fit {nchunk} chunks of {} values",
+                self.values.len()
+            ));
+        }
+        self.nchunk = nchunk;
+        (self.count_many, self.values_many) = (count_many, values_many);
+        (self.combine, self.last) = (combine, last);
+        Ok(())
+    }
+
     fn global_value(
         &self,
         index: Option<usize>,
@@ -554,4 +605,28 @@ impl Fix for AveChunk {
             )
         })
     }
+}
+/// The last output of [`AveChunk::write_state`], without per-atom chunk IDs.
+fn read_output(r: &mut StateReader) -> std::result::Result<Output, String> {
+    let count = r.usize()?;
+    let ncoord = r.usize()?;
+    let volume = Some(r.f64()?).filter(|v| !v.is_nan());
+    let nrows = r.usize()?;
+    let rows = (0..nrows)
+        .map(|_| r.f64s())
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let ncoords = r.usize()?;
+    let coords = (0..ncoords)
+        .map(|_| r.f64s())
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    Ok(Output {
+        chunks: Chunks {
+            ids: Vec::new(),
+            count,
+            coords,
+            ncoord,
+            volume,
+        },
+        rows,
+    })
 }

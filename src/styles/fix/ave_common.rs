@@ -5,6 +5,7 @@
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
 use crate::input::format::NumberFormat;
+use crate::run::fix_state::{FixState, StateReader};
 use crate::run::thermo::format_g;
 use std::fs::File;
 use std::io::{BufWriter, Seek, SeekFrom, Write};
@@ -106,6 +107,25 @@ impl Schedule {
         now == self.nvalid
     }
 
+    /// Stores where the schedule stands (restart files).
+    pub fn write_state(&self, s: &mut FixState) {
+        s.push_u64(self.nvalid);
+        s.push_u64(self.irepeat);
+    }
+
+    /// Restores what [`Schedule::write_state`] stored.
+    pub fn read_state(&mut self, r: &mut StateReader) -> std::result::Result<(), String> {
+        self.nvalid = r.u64()?;
+        self.irepeat = r.u64()?;
+        if self.irepeat >= self.nrepeat {
+            return Err(format!(
+                "{} samples taken of an average of {}",
+                self.irepeat, self.nrepeat
+            ));
+        }
+        Ok(())
+    }
+
     /// After a sample at `now`: true when it completed an average.
     pub fn advance(&mut self, now: u64) -> bool {
         self.irepeat += 1;
@@ -140,6 +160,38 @@ pub struct Combine {
 }
 
 impl Combine {
+    /// Stores the averages so far (restart files).
+    pub fn write_state(&self, s: &mut FixState) {
+        s.push_f64s(&self.total);
+        s.push_usize(self.window.len());
+        for w in &self.window {
+            s.push_f64s(w);
+        }
+        s.push_usize(self.next);
+        s.push_usize(self.norm);
+    }
+
+    /// Restores what [`Combine::write_state`] stored.
+    pub fn read_state(r: &mut StateReader) -> std::result::Result<Self, String> {
+        let total = r.f64s()?;
+        let n = r.usize()?;
+        let window = (0..n)
+            .map(|_| r.f64s())
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        let c = Combine {
+            total,
+            window,
+            next: r.usize()?,
+            norm: r.usize()?,
+        };
+        let fits = c.window.iter().all(|w| w.len() == c.total.len())
+            && (c.window.is_empty() || c.next < c.window.len());
+        if !fits {
+            return Err("the stored running averages are inconsistent".into());
+        }
+        Ok(c)
+    }
+
     /// Adds one average; returns the combined values.
     pub fn add(&mut self, ave: Ave, values: &[f64]) -> Vec<f64> {
         if self.total.len() != values.len() {

@@ -17,7 +17,7 @@ use super::ave_common::{parse_ave, Ave, Combine, OutFile, Schedule, ValueFormat}
 use super::registry::{FixArgs, FixStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
 use crate::run::monitor::{Evaluator, Quantity, Source, Stop};
-use crate::run::{Fix, Hooks};
+use crate::run::{Fix, FixState, Hooks};
 
 /// The registry entry.
 pub const ENTRY: FixStyleEntry = FixStyleEntry {
@@ -331,6 +331,33 @@ impl Fix for AveTime {
             )),
             Some(_) => Err(format!("fix {} (ave/time) has no global array", self.id)),
         }
+    }
+
+    fn write_state(&self) -> Option<FixState> {
+        let mut s = FixState::default();
+        self.schedule.write_state(&mut s);
+        s.push_f64s(&self.sum);
+        self.combine.write_state(&mut s);
+        s.push_f64s(&self.result);
+        Some(s)
+    }
+
+    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+        let mut r = state.reader();
+        self.schedule.read_state(&mut r)?;
+        let sum = r.f64s()?;
+        let combine = Combine::read_state(&mut r)?;
+        let result = r.f64s()?;
+        r.finish()?;
+        if sum.len() != self.values.len() || result.len() > self.values.len() {
+            return Err(format!(
+                "{} values were averaged, the fix now averages {}",
+                sum.len(),
+                self.values.len()
+            ));
+        }
+        (self.sum, self.combine, self.result) = (sum, combine, result);
+        Ok(())
     }
 
     fn global_extensive(&self, index: Option<usize>) -> bool {

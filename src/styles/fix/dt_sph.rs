@@ -17,7 +17,7 @@
 
 use super::registry::{FixArgs, FixStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
-use crate::run::{Fix, FixContext, Hooks};
+use crate::run::{Fix, FixContext, FixState, Hooks};
 use crate::sph::COURANT_FACTOR;
 
 /// The registry entry.
@@ -149,5 +149,21 @@ impl Fix for DtSph {
 
     fn dt_limit(&self, _ctx: &FixContext) -> Option<f64> {
         self.current.filter(|dt| dt.is_finite())
+    }
+
+    fn write_state(&self) -> Option<FixState> {
+        let mut s = FixState::default();
+        s.push_usize(usize::from(self.current.is_some()));
+        s.push_f64(self.current.unwrap_or(0.0));
+        Some(s)
+    }
+
+    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+        let mut r = state.reader();
+        let has = r.usize()? == 1;
+        let dt = r.f64()?;
+        r.finish()?;
+        self.current = has.then_some(dt);
+        Ok(())
     }
 }

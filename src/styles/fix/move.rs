@@ -19,7 +19,7 @@
 
 use super::registry::{FixArgs, FixStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
-use crate::run::{Fix, FixContext, Hooks, RunError};
+use crate::run::{Fix, FixContext, FixState, Hooks, RunError};
 use crate::system::atoms::Atoms;
 use crate::system::System;
 use nalgebra::Vector3;
@@ -219,6 +219,38 @@ impl Fix for Move {
             }
         }
         self.capture(ctx.system);
+        Ok(())
+    }
+
+    /// The start time, the region's base displacement and the origin of
+    /// every atom (by tag, in tag order). With several ranks each rank
+    /// holds the origins of its own atoms; they are gathered here.
+    fn write_state(&self) -> Option<FixState> {
+        let mut s = FixState::default();
+        s.push_f64(self.start);
+        self.region_base.iter().for_each(|&c| s.push_f64(c));
+        let mut tags: Vec<i64> = self.origin.keys().copied().collect();
+        tags.sort_unstable();
+        s.push_usize(tags.len());
+        for t in tags {
+            s.push_i64(t);
+            self.origin[&t].iter().for_each(|&c| s.push_f64(c));
+        }
+        Some(s)
+    }
+
+    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+        let mut r = state.reader();
+        let start = r.f64()?;
+        let base = Vector3::new(r.f64()?, r.f64()?, r.f64()?);
+        let n = r.usize()?;
+        let mut origin = HashMap::with_capacity(n);
+        for _ in 0..n {
+            let t = r.i64()?;
+            origin.insert(t, Vector3::new(r.f64()?, r.f64()?, r.f64()?));
+        }
+        r.finish()?;
+        (self.start, self.region_base, self.origin) = (start, base, origin);
         Ok(())
     }
 
