@@ -460,3 +460,49 @@ fn replay(sim: &mut Simulation, words: &[String], origin: &str) -> Result<()> {
         .collect();
     sim.execute_words(words)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn series_names_follow_lammps() {
+        assert_eq!(series_name("snap.*.h5", 1200), "snap.1200.h5");
+        assert_eq!(series_name("poly.restart", 50), "poly.restart.50");
+    }
+
+    #[test]
+    fn the_latest_file_of_a_pattern_is_the_largest_step() {
+        let dir = std::env::temp_dir().join(format!("talus-latest-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for name in [
+            "s.90.h5",
+            "s.1000.h5",
+            "s.200.h5",
+            "s.x.h5",
+            "s..h5",
+            "t.5000.h5",
+        ] {
+            std::fs::write(dir.join(name), "").unwrap();
+        }
+        let pattern = dir.join("s.*.h5").display().to_string();
+        assert_eq!(latest(&pattern), Ok(dir.join("s.1000.h5")));
+        let none = dir.join("u.*.h5").display().to_string();
+        assert!(latest(&none).unwrap_err().contains("no file matches"));
+        let deep = dir.join("*").join("s.h5").display().to_string();
+        assert!(latest(&deep).unwrap_err().contains("in the file name"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn restart_steps_are_multiples_of_either_interval() {
+        let s = RestartSettings {
+            series: Some((300, "a".into())),
+            toggle: Some((200, ["b".into(), "c".into()], 0)),
+            ..RestartSettings::default()
+        };
+        let due: Vec<u64> = (1..=1200).filter(|&t| s.due(t)).collect();
+        assert_eq!(due, [200, 300, 400, 600, 800, 900, 1000, 1200]);
+        assert_eq!(s.intervals(), [300, 200]);
+    }
+}

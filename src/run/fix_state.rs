@@ -143,6 +143,10 @@ mod tests {
         assert!(r.f64().is_err());
         let mut r = s.reader();
         r.f64().unwrap();
-        assert!(r.finish().unwrap_err().contains("2 numbers"));
+        let e = r.finish().unwrap_err();
+        assert!(
+            e.contains("3 numbers and 3 integers, 1 and 0 were expected"),
+            "{e}"
+        );
     }
 }
