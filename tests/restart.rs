@@ -1,8 +1,14 @@
 //! Restart files (`write_restart`, `read_restart`, `restart N`): a run
 //! continued from a file in a new process ends bitwise where the
 //! uninterrupted run ends, for a small granular column collapse with
-//! adaptive time steps (fix dt/sph), gravity, a wall of SPH wall particles
-//! and a periodic x boundary that atoms cross (image flags).
+//! adaptive time steps (fix dt/sph), gravity, a shaking floor of SPH wall
+//! particles (fix move with its wall region) and a periodic x boundary
+//! that atoms cross (image flags), with a running time average.
+//!
+//! As in LAMMPS, a run re-neighbours (wraps atoms into the periodic box)
+//! on the steps where `restart` writes a file, and the set-up of every run
+//! wraps them: the uninterrupted reference run is therefore the one that
+//! writes restart files at the step where the other run stops.
 //!
 //! The final states are compared through the restart files the runs write
 //! at their end: every per-atom field (positions, velocities, densities,
@@ -50,6 +56,7 @@ fix             g grain gravity 9.81 vector 0 -1 0
 fix             i grain sph/granular
 fix             dt all dt/sph
 fix             e all enforce2d
+fix             m wall move wiggle 0.0005 0 0 0.04 region surface
 variable        t equal time
 fix             av all ave/time 10 2 100 v_t ave running
 thermo          100
@@ -149,8 +156,6 @@ fn assert_same_state(a: &RestartData, b: &RestartData) {
 #[test]
 fn a_run_continued_from_a_restart_file_is_bitwise_the_uninterrupted_run() {
     let dir = scratch("continue");
-    // The uninterrupted run writes restart files at 200 and 400 (and so
-    // re-neighbours there, as LAMMPS does on restart steps).
     talus_ok(
         &dir,
         "whole.in",
@@ -159,25 +164,26 @@ fn a_run_continued_from_a_restart_file_is_bitwise_the_uninterrupted_run() {
     talus_ok(
         &dir,
         "first.in",
-        &format!("{SYSTEM}{SETTINGS}run 200\nwrite_restart half.h5\n"),
+        &format!("{SYSTEM}{SETTINGS}restart 200 part.*.h5\nrun 200\n"),
     );
     let out = talus_ok(
         &dir,
         "second.in",
-        &format!("read_restart half.h5\n{SETTINGS}run 200\nwrite_restart end.h5\n"),
+        &format!("read_restart part.200.h5\n{SETTINGS}restart 200 part.*.h5\nrun 200\n"),
     );
-    assert!(
-        out.contains("Restored the state of fix dt (style dt/sph)"),
-        "{out}"
-    );
-    let (half, end) = (read(&dir, "half.h5"), read(&dir, "end.h5"));
+    for fix in ["dt (style dt/sph)", "m (style move)", "av (style ave/time)"] {
+        assert!(
+            out.contains(&format!("Restored the state of fix {fix}")),
+            "{fix}: {out}"
+        );
+    }
+    let (half, end) = (read(&dir, "part.200.h5"), read(&dir, "part.400.h5"));
     assert_same_state(&read(&dir, "snap.200.h5"), &half);
-    let whole = read(&dir, "snap.400.h5");
-    assert_same_state(&whole, &end);
+    assert_same_state(&read(&dir, "snap.400.h5"), &end);
 
     // The case is not trivial: 114 atoms, the grains moved by more than a
-    // particle spacing, some crossed the periodic x boundary, the time step
-    // adapted, and the friction state is non-zero.
+    // particle spacing, some atoms crossed the periodic x boundary, the
+    // time step adapted, the friction state and the average are non-zero.
     assert_eq!((end.step, end.natoms()), (400, 114));
     let moved = reals(&half, "x")
         .iter()
@@ -191,6 +197,12 @@ fn a_run_continued_from_a_restart_file_is_bitwise_the_uninterrupted_run() {
     assert!(image.iter().any(|&i| i != 0), "no atom crossed x");
     assert_ne!(half.dt.to_bits(), end.dt.to_bits(), "dt did not adapt");
     assert!(reals(&end, "mu").iter().any(|&m| m > 0.0));
+    let average = end
+        .fixes
+        .iter()
+        .find(|f| f.id == "av")
+        .expect("ave/time state");
+    assert!(average.state.reals.iter().any(|&v| v > 0.0));
 
     // `*` reads the file with the largest step.
     let out = talus_ok(
@@ -199,6 +211,27 @@ fn a_run_continued_from_a_restart_file_is_bitwise_the_uninterrupted_run() {
         "read_restart snap.*.h5\nprint \"at step $(step)\"\n",
     );
     assert!(out.contains("at step 400"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn write_restart_between_runs_continues_as_the_same_process_would() {
+    let dir = scratch("between");
+    talus_ok(
+        &dir,
+        "same.in",
+        &format!(
+            "{SYSTEM}{SETTINGS}run 200\nwrite_restart mid.h5\nrun 200\nwrite_restart same.h5\n"
+        ),
+    );
+    talus_ok(
+        &dir,
+        "new.in",
+        &format!("read_restart mid.h5\n{SETTINGS}run 200\nwrite_restart new.h5\n"),
+    );
+    let (same, new) = (read(&dir, "same.h5"), read(&dir, "new.h5"));
+    assert_eq!(same.step, 400);
+    assert_same_state(&same, &new);
     std::fs::remove_dir_all(&dir).ok();
 }
 

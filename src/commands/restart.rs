@@ -112,7 +112,7 @@ pub fn restore_fix(
         return Ok(None);
     };
     let saved = sim.restart.pending.remove(k);
-    fix.read_state(&saved.state).map_err(|e| {
+    fix.read_state(&saved.state, &mut sim.system).map_err(|e| {
         format!(
             "fix {} ({}): the state in the restart file does not fit: {e}",
             saved.id, saved.style

@@ -183,8 +183,9 @@ pub trait Fix: Send + Sync {
     }
 
     /// Restores what [`Fix::write_state`] wrote, when a script defines a fix
-    /// with the same ID and style after `read_restart`.
-    fn read_state(&mut self, _state: &FixState) -> Result<(), String> {
+    /// with the same ID and style after `read_restart` (with the system as
+    /// read from the file and the regions the script defined since).
+    fn read_state(&mut self, _state: &FixState, _system: &mut System) -> Result<(), String> {
         Err(format!("fix style {} keeps no state", self.style()))
     }
 }

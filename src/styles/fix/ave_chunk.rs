@@ -550,7 +550,11 @@ impl Fix for AveChunk {
         Some(s)
     }
 
-    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+    fn read_state(
+        &mut self,
+        state: &FixState,
+        _system: &mut crate::system::System,
+    ) -> std::result::Result<(), String> {
         let mut r = state.reader();
         self.schedule.read_state(&mut r)?;
         let nchunk = r.usize()?;

@@ -158,7 +158,11 @@ impl Fix for DtSph {
         Some(s)
     }
 
-    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+    fn read_state(
+        &mut self,
+        state: &FixState,
+        _system: &mut crate::system::System,
+    ) -> std::result::Result<(), String> {
         let mut r = state.reader();
         let has = r.usize()? == 1;
         let dt = r.f64()?;

@@ -239,7 +239,11 @@ impl Fix for Move {
         Some(s)
     }
 
-    fn read_state(&mut self, state: &FixState) -> std::result::Result<(), String> {
+    fn read_state(
+        &mut self,
+        state: &FixState,
+        system: &mut System,
+    ) -> std::result::Result<(), String> {
         let mut r = state.reader();
         let start = r.f64()?;
         let base = Vector3::new(r.f64()?, r.f64()?, r.f64()?);
@@ -251,6 +255,12 @@ impl Fix for Move {
         }
         r.finish()?;
         (self.start, self.region_base, self.origin) = (start, base, origin);
+        // The region, defined again at rest, goes where the motion had put
+        // it, as the last step of the run that wrote the file did.
+        let (disp, _) = self.pattern.at(system.time - self.start);
+        if let Some(r) = self.region.as_ref().and_then(|r| system.regions.get_mut(r)) {
+            r.set_displacement(self.region_base + disp);
+        }
         Ok(())
     }
 
