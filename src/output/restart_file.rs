@@ -395,3 +395,108 @@ fn read_str(loc: &Location, name: &str) -> hdf5::Result<String> {
         .as_str()
         .to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::xdmf::checks::serial;
+    use crate::system::atoms::{Atoms, NewAtom};
+    use crate::system::domain::{Boundary, Domain};
+
+    fn data(step: u64) -> RestartData {
+        let mut atoms = Atoms::default();
+        for tag in [3, 1, 2] {
+            atoms.push_local(NewAtom {
+                tag,
+                kind: 1,
+                x: Vector3::new(0.1 * tag as f64, 0.2, 0.3),
+                mass: 1.0,
+                rho: 1000.0,
+            });
+        }
+        let order = [1, 2, 0];
+        let b = [
+            [Boundary::Periodic; 2],
+            [Boundary::Fixed, Boundary::ShrinkMin],
+            [Boundary::Shrink; 2],
+        ];
+        let domain = Domain::new(Vector3::zeros(), Vector3::new(1.0, 1.0, 1.0), 3, b).unwrap();
+        let mut groups = vec![None; crate::system::groups::MAX_GROUPS];
+        groups[0] = Some("all".into());
+        groups[3] = Some("grains".into());
+        RestartData {
+            writer: "test".into(),
+            units: "si".into(),
+            atom_style: "sph".into(),
+            atom_modify: AtomModify::default(),
+            domain: domain.state(),
+            ntypes: 2,
+            type_mass: vec![Some(0.5), None],
+            groups,
+            step,
+            time: 0.1 + 0.2,
+            dt: 1e-4,
+            pair: vec![vec![
+                "pair_style".into(),
+                "sph/granular".into(),
+                "0.012".into(),
+            ]],
+            rng: vec![0.25; 3],
+            fixes: vec![SavedFix {
+                id: "dt".into(),
+                style: "dt/sph".into(),
+                state: FixState {
+                    reals: vec![],
+                    ints: vec![-1, 7],
+                },
+            }],
+            atoms: atoms
+                .columns(&order)
+                .into_iter()
+                .map(|(n, c)| (n.to_string(), c))
+                .collect(),
+        }
+    }
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("talus-rf-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_file_reads_back_equal_to_what_was_written() {
+        let _serial = serial();
+        let dir = scratch("round");
+        let path = dir.join("r.h5");
+        let d = data(42);
+        write(&path, &d).expect("write");
+        let mut back = read(&path).expect("read");
+        // Columns come back in the file's (alphabetical) order.
+        back.atoms.sort_by(|a, b| a.0.cmp(&b.0));
+        let mut want = d.clone();
+        want.atoms.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(back, want);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_previous_file_and_leaves_no_temporary() {
+        let _serial = serial();
+        let dir = scratch("atomic");
+        let path = dir.join("r.h5");
+        write(&path, &data(100)).expect("first write");
+        // A group name HDF5 cannot store makes the write fail half-way.
+        let mut bad = data(200);
+        bad.groups[5] = Some("a\0b".into());
+        let err = write(&path, &bad).unwrap_err();
+        assert!(err.contains("cannot write restart file"), "{err}");
+        assert_eq!(read(&path).expect("previous file intact").step, 100);
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, [std::ffi::OsString::from("r.h5")]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
