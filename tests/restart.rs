@@ -62,6 +62,15 @@ fix             av all ave/time 10 2 100 v_t ave running
 thermo          100
 ";
 
+/// Serializes the tests: HDF5 opens files without `O_CLOEXEC`, so a talus
+/// child spawned by one test while another test holds an HDF5 file would
+/// keep that file's lock until it exits.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("talus-restart-{name}-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
@@ -155,6 +164,7 @@ fn assert_same_state(a: &RestartData, b: &RestartData) {
 
 #[test]
 fn a_run_continued_from_a_restart_file_is_bitwise_the_uninterrupted_run() {
+    let _serial = serial();
     let dir = scratch("continue");
     talus_ok(
         &dir,
@@ -216,6 +226,7 @@ fn a_run_continued_from_a_restart_file_is_bitwise_the_uninterrupted_run() {
 
 #[test]
 fn write_restart_between_runs_continues_as_the_same_process_would() {
+    let _serial = serial();
     let dir = scratch("between");
     talus_ok(
         &dir,
@@ -237,6 +248,7 @@ fn write_restart_between_runs_continues_as_the_same_process_would() {
 
 #[test]
 fn restart_with_two_files_alternates_and_each_file_continues_bitwise() {
+    let _serial = serial();
     let dir = scratch("toggle");
     talus_ok(
         &dir,
@@ -264,6 +276,7 @@ fn restart_with_two_files_alternates_and_each_file_continues_bitwise() {
 
 #[test]
 fn damaged_restart_files_are_refused_with_a_diagnostic() {
+    let _serial = serial();
     let dir = scratch("damaged");
     talus_ok(
         &dir,
