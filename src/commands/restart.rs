@@ -222,28 +222,34 @@ fn restart(sim: &mut Simulation, args: &Args) -> Result<()> {
         sim.engine.reneighbor_every.clear();
         return Ok(());
     }
-    if cfg!(not(feature = "hdf5")) {
-        return Err(no_hdf5(args));
+    enum Setting {
+        Series(String),
+        Toggle([String; 2]),
     }
-    let set = match args.len() {
-        1 => Err(args
-            .error("restart N needs a file name")
-            .expected("restart N ROOT or restart N FILE1 FILE2")),
-        2 => {
-            sim.restart.series = Some((n, file_word(args, 1)?));
-            Ok(())
+    let setting = match args.len() {
+        1 => {
+            return Err(args
+                .error("restart N needs a file name")
+                .expected("restart N ROOT or restart N FILE1 FILE2"))
         }
+        2 => Setting::Series(file_word(args, 1)?),
         _ => {
             let files = [file_word(args, 1)?, file_word(args, 2)?];
             if files[0] == files[1] {
                 return Err(args.error_at(2, "the two restart files must differ"));
             }
-            sim.restart.toggle = Some((n, files, 0));
-            Ok(())
+            Setting::Toggle(files)
         }
     };
+    if cfg!(not(feature = "hdf5")) {
+        return Err(no_hdf5(args));
+    }
+    match setting {
+        Setting::Series(root) => sim.restart.series = Some((n, root)),
+        Setting::Toggle(files) => sim.restart.toggle = Some((n, files, 0)),
+    }
     sim.engine.reneighbor_every = sim.restart.intervals();
-    set
+    Ok(())
 }
 
 fn no_hdf5(args: &Args) -> Diagnostic {
@@ -325,6 +331,7 @@ fn read_restart(sim: &mut Simulation, args: &Args) -> Result<()> {
     } else {
         PathBuf::from(&pattern)
     };
+    check_file(&path).map_err(|m| args.error_at(0, m))?;
     let data = read_file(&path).map_err(|m| args.error_at(0, m))?;
     let natoms = data.natoms();
     apply(sim, data, &path)
@@ -356,6 +363,34 @@ fn read_file(path: &Path) -> std::result::Result<RestartData, String> {
     Err(format!(
         "cannot read '{}': restart files need HDF5, and this talus was built without it",
         path.display()
+    ))
+}
+
+/// The HDF5 signature, at the start of the file or of a 512, 1024, 2048 ...
+/// byte user block.
+const HDF5_SIGNATURE: &[u8; 8] = b"\x89HDF\r\n\x1a\n";
+
+/// Checks that `path` exists and is an HDF5 file (also without HDF5
+/// support, so that the diagnostic is the same in every build).
+fn check_file(path: &Path) -> std::result::Result<(), String> {
+    use std::io::{Read, Seek, SeekFrom};
+    let name = path.display();
+    let mut file = std::fs::File::open(path)
+        .map_err(|_| format!("restart file '{name}' does not exist or cannot be opened"))?;
+    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut offset = 0u64;
+    while offset + 8 <= len {
+        let mut head = [0u8; 8];
+        let read = file
+            .seek(SeekFrom::Start(offset))
+            .and_then(|_| file.read_exact(&mut head));
+        if read.is_ok() && &head == HDF5_SIGNATURE {
+            return Ok(());
+        }
+        offset = if offset == 0 { 512 } else { 2 * offset };
+    }
+    Err(format!(
+        "cannot open restart file '{name}': not an HDF5 file (no HDF5 signature)"
     ))
 }
 
