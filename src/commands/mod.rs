@@ -14,6 +14,7 @@ pub mod parallel;
 pub mod park;
 pub mod region;
 pub mod registry;
+pub mod restart;
 pub mod run_setup;
 pub mod set;
 pub mod setup;

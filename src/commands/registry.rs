@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, parallel, region, run_setup, set, setup,
-    variable, velocity, CommandEntry,
+    box_atoms, flow, group, lattice, output, output_setup, parallel, region, restart, run_setup,
+    set, setup, variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -37,7 +37,9 @@ pub const COMMANDS: &[CommandEntry] = &[
     output::PRINT,
     parallel::PROCESSORS,
     flow::QUIT,
+    restart::READ_RESTART,
     region::REGION,
+    restart::RESTART,
     run_setup::RUN,
     set::SET,
     run_setup::THERMO,
@@ -50,6 +52,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     variable::VARIABLE,
     velocity::VELOCITY,
     parallel::WRITE_STATE,
+    restart::WRITE_RESTART,
 ];
 
 /// The command called `name`.

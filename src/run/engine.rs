@@ -133,6 +133,10 @@ pub struct Engine {
     pub ghost_cutoff: Option<f64>,
     /// Time spent in each part of the current run on this rank.
     pub timers: Timers,
+    /// Steps that are a multiple of one of these always re-neighbour, so
+    /// that atoms are wrapped into the box when a restart file is written
+    /// there (LAMMPS `Neighbor::decide`, restart check).
+    pub reneighbor_every: Vec<u64>,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -157,6 +161,7 @@ impl Default for Engine {
             halted: false,
             ghost_cutoff: None,
             timers: Timers::default(),
+            reneighbor_every: Vec::new(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
@@ -565,15 +570,18 @@ impl Engine {
 
         self.steps_since_build += 1;
         let t = Instant::now();
+        let forced = (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
         let rebuild = pair.is_some() && {
             let list = &self.list;
             let x = &system.atoms.x[..system.atoms.nlocal];
             let half = 0.5 * self.skin;
-            self.neighbor
-                .policy
-                .should_rebuild(self.steps_since_build, || {
-                    comm.allreduce_or(list.max_displacement_sq(x) > half * half)
-                })
+            forced
+                || self
+                    .neighbor
+                    .policy
+                    .should_rebuild(self.steps_since_build, || {
+                        comm.allreduce_or(list.max_displacement_sq(x) > half * half)
+                    })
         };
         lap(&mut self.timers.comm, t);
         if rebuild {
