@@ -1,6 +1,7 @@
-//! Output: screen and log.
+//! Output: screen and log, H5MD dumps with their XDMF sidecar, figures.
 
 pub mod console;
 #[cfg(feature = "hdf5")]
 pub mod h5md;
+pub mod plot;
 pub mod xdmf;

@@ -1,0 +1,130 @@
+//! Axis ranges and "nice" tick marks: steps of 1, 2 or 5 times a power of
+//! ten, the range widened to whole steps, labels with as many decimals as
+//! the step needs.
+
+/// One axis: the shown range and its ticks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Value at the start of the axis (left or bottom).
+    pub lo: f64,
+    /// Value at the end of the axis.
+    pub hi: f64,
+    /// Distance between ticks.
+    pub step: f64,
+    /// Tick values, from `lo` to `hi`.
+    pub ticks: Vec<f64>,
+}
+
+/// The smallest of 1, 2, 5 times a power of ten that is at least `raw`.
+pub fn nice_step(raw: f64) -> f64 {
+    let raw = if raw.is_finite() && raw > 0.0 {
+        raw
+    } else {
+        1.0
+    };
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw * (1.0 - 1e-12))
+        .unwrap_or(10.0 * p)
+}
+
+impl Axis {
+    /// An axis covering `[min, max]` with about `target` intervals; an
+    /// empty or degenerate range is widened around its value.
+    pub fn fit(min: f64, max: f64, target: usize) -> Axis {
+        let (mut min, mut max) = if min.is_finite() && max.is_finite() && min <= max {
+            (min, max)
+        } else {
+            (0.0, 1.0)
+        };
+        if max - min <= 1e-12 * max.abs().max(min.abs()) {
+            let pad = if min == 0.0 { 1.0 } else { 0.1 * min.abs() };
+            min -= pad;
+            max += pad;
+        }
+        let step = nice_step((max - min) / target.max(1) as f64);
+        let first = whole_steps(min / step, f64::floor);
+        let last = whole_steps(max / step, f64::ceil);
+        let ticks = (first..=last).map(|k| k as f64 * step).collect();
+        Axis {
+            lo: first as f64 * step,
+            hi: last as f64 * step,
+            step,
+            ticks,
+        }
+    }
+
+    /// Position of `v` along the axis: 0 at `lo`, 1 at `hi`.
+    pub fn fraction(&self, v: f64) -> f64 {
+        (v - self.lo) / (self.hi - self.lo)
+    }
+
+    /// The label of tick value `v`.
+    pub fn label(&self, v: f64) -> String {
+        format_tick(v, self.step, self.lo.abs().max(self.hi.abs()))
+    }
+}
+
+/// `ratio` rounded by `round` (floor or ceil), except that a ratio within
+/// 1e-9 of a whole number is that number (0.3 / 0.1 is 3, not 3.0000000004).
+fn whole_steps(ratio: f64, round: fn(f64) -> f64) -> i64 {
+    let nearest = ratio.round();
+    if (ratio - nearest).abs() < 1e-9 {
+        nearest as i64
+    } else {
+        round(ratio) as i64
+    }
+}
+
+/// `v` printed to the precision of `step`; scientific notation when the
+/// axis reaches `magnitude >= 1e5` or steps below 1e-3.
+pub fn format_tick(v: f64, step: f64, magnitude: f64) -> String {
+    let v = if v.abs() < 1e-9 * step { 0.0 } else { v };
+    let step_exp = step.log10().floor() as i32;
+    if magnitude >= 1e5 || step_exp < -3 {
+        if v == 0.0 {
+            return "0".to_string();
+        }
+        let exp = v.abs().log10().floor() as i32;
+        let decimals = (exp - step_exp).max(0) as usize;
+        format!("{v:.decimals$e}")
+    } else {
+        let decimals = (-step_exp).max(0) as usize;
+        format!("{v:.decimals$}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steps_and_ranges() {
+        assert_eq!(nice_step(0.13), 0.2);
+        assert_eq!(nice_step(3.0), 5.0);
+        assert_eq!(nice_step(7.0), 10.0);
+        assert_eq!(nice_step(0.01), 0.01);
+        let a = Axis::fit(0.013, 0.187, 5);
+        // Range 0.174 / 5 = 0.0348 -> step 0.05; 0.013 -> 0, 0.187 -> 0.2.
+        assert_eq!(a.step, 0.05);
+        assert_eq!((a.lo, a.hi), (0.0, 0.2));
+        assert_eq!(a.ticks.len(), 5);
+        assert_eq!(a.label(a.ticks[3]), "0.15");
+        assert_eq!(a.fraction(0.1), 0.5);
+        let flat = Axis::fit(2.0, 2.0, 4);
+        assert!(flat.lo < 2.0 && flat.hi > 2.0);
+        let zero = Axis::fit(0.0, 0.0, 4);
+        assert_eq!((zero.lo, zero.hi), (-1.0, 1.0));
+    }
+
+    #[test]
+    fn labels() {
+        assert_eq!(format_tick(-0.0, 0.1, 1.0), "0.0");
+        assert_eq!(format_tick(3.0, 1.0, 10.0), "3");
+        assert_eq!(format_tick(2e-5, 1e-5, 1e-4), "2e-5");
+        assert_eq!(format_tick(1.5e-4, 5e-5, 1e-4), "1.5e-4");
+        assert_eq!(format_tick(2e5, 1e5, 1e6), "2e5");
+    }
+}
