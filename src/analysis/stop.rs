@@ -1,5 +1,6 @@
-//! When a flow stops: the first frame after which the largest particle
-//! speed stays below a threshold (docs/analysis.md, "Stop time").
+//! When a flow stops: the first frame after which a speed of the frame (the
+//! largest or the rms particle speed) stays below a threshold
+//! (docs/analysis.md, "Stop time").
 
 use nalgebra::Vector3;
 
@@ -11,6 +12,25 @@ pub const STOP_FRACTION: f64 = 0.01;
 /// dx = 1 cm).
 pub fn default_stop_speed(dx: f64, g: f64) -> f64 {
     STOP_FRACTION * (g * dx).sqrt()
+}
+
+/// Fraction of sqrt(g dx) used as the default stop speed of the rms
+/// speed: the rule of the paper inputs (inputs/paper/README.md), just
+/// above the creep of a deposit at rest (about 0.025 m/s at dx = 1 cm).
+pub const RMS_STOP_FRACTION: f64 = 0.08;
+
+/// Default stop speed of the rms speed, `RMS_STOP_FRACTION * sqrt(g dx)`.
+pub fn default_rms_stop_speed(dx: f64, g: f64) -> f64 {
+    RMS_STOP_FRACTION * (g * dx).sqrt()
+}
+
+/// Root mean square of |v| over a set of velocities (0 for none); a few
+/// flung particles move it far less than the largest speed.
+pub fn rms_speed(v: &[Vector3<f64>]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    (v.iter().map(|vi| vi.norm_squared()).sum::<f64>() / v.len() as f64).sqrt()
 }
 
 /// Largest |v| of a set of velocities (0 for none).
@@ -29,7 +49,7 @@ pub struct Stop {
 
 /// First frame `k` such that `speeds[j] < threshold` for every `j >= k`,
 /// or `None` if the last frame is still at or above the threshold.
-/// `speeds[k]` is the largest speed of frame `k` (see [`max_speed`]).
+/// `speeds[k]` is a speed of frame `k` ([`max_speed`] or [`rms_speed`]).
 pub fn stop_time(times: &[f64], speeds: &[f64], threshold: f64) -> Result<Option<Stop>, String> {
     if times.len() != speeds.len() {
         return Err(format!("{} times for {} speeds", times.len(), speeds.len()));
@@ -102,6 +122,10 @@ mod tests {
         let v = [Vector3::new(3.0, 4.0, 0.0), Vector3::new(0.0, 0.0, -6.0)];
         assert_eq!(max_speed(&v), 6.0);
         assert_eq!(max_speed(&[]), 0.0);
+        // sqrt((25 + 36) / 2)
+        assert_eq!(rms_speed(&v), 30.5f64.sqrt());
+        assert_eq!(rms_speed(&[]), 0.0);
+        assert!((default_rms_stop_speed(0.01, 9.81) - 0.025_056_735_621_385_32).abs() < 1e-16);
         // 0.01 sqrt(9.81 * 0.01) = 0.01 * 0.31320919...
         assert!((default_stop_speed(0.01, 9.81) - 0.003_132_091_952_673_165).abs() < 1e-17);
         assert!(stop_time(&[0.0], &[], 1.0).is_err());

@@ -3,5 +3,7 @@
 pub mod console;
 #[cfg(feature = "hdf5")]
 pub mod h5md;
+#[cfg(feature = "hdf5")]
+pub mod h5md_groups;
 pub mod plot;
 pub mod xdmf;

@@ -1,0 +1,279 @@
+//! `talus analyze deposit` and `talus analyze profile`: the deposit rule of
+//! [`crate::analysis::deposit`] applied to frames of a dump.
+
+use super::dump::Dump;
+use super::format::{csv_num, json_array, text_num, JsonObject};
+use super::options::Options;
+use super::Report;
+use crate::analysis::deposit::{deposit, Column, DepositParams};
+use crate::input::diagnostics::Diagnostic;
+use crate::output::plot::{Figure, Mark};
+
+/// The deposit of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepositReport {
+    /// Dump file.
+    pub file: String,
+    /// Particle group.
+    pub group: String,
+    /// Frame index.
+    pub frame: usize,
+    /// Step of the frame.
+    pub step: i64,
+    /// Simulated time of the frame.
+    pub time_s: f64,
+    /// Particles of the group in the frame.
+    pub particles: usize,
+    /// Particles left out of the deposit (flung, airborne, detached).
+    pub ignored: usize,
+    /// Runout `front - x_ref`.
+    pub runout_m: f64,
+    /// Final height: the largest free-surface height, `top - z_ref`.
+    pub height_m: f64,
+    /// Front position (largest x of the main body).
+    pub front_m: f64,
+    /// Width of the columns of the rule.
+    pub bin_m: f64,
+    /// Back wall.
+    pub x_ref_m: f64,
+    /// Floor.
+    pub z_ref_m: f64,
+    /// The profile h(x) over the main body.
+    pub profile: Vec<Column>,
+}
+
+/// Deposits of several frames (`analyze profile`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileReport {
+    /// One report per requested frame, in the order asked.
+    pub frames: Vec<DepositReport>,
+}
+
+/// Applies the deposit rule to `frame` of `dump` with columns of width `bin`.
+pub fn measure(
+    dump: &Dump,
+    o: &Options,
+    frame: usize,
+    bin: f64,
+) -> Result<DepositReport, Diagnostic> {
+    let c = dump.coordinates(frame)?;
+    let params = DepositParams::from_dx(bin, o.x_ref, o.z_ref);
+    let d = deposit(&c.x, &c.up, &params).map_err(|m| o.error(format!("frame {frame}: {m}")))?;
+    Ok(DepositReport {
+        file: dump.path.clone(),
+        group: dump.group.clone(),
+        frame,
+        step: dump.steps[frame],
+        time_s: dump.times[frame],
+        particles: c.x.len(),
+        ignored: d.n_ignored,
+        runout_m: d.runout,
+        height_m: d.height,
+        front_m: d.front,
+        bin_m: bin,
+        x_ref_m: o.x_ref,
+        z_ref_m: o.z_ref,
+        profile: d.profile,
+    })
+}
+
+/// `analyze deposit`: the deposit at the selected frame (default last);
+/// the column width is `--bin`, else `--dx`, else the spacing of frame 0.
+pub fn deposit_report(o: &Options) -> Result<DepositReport, Diagnostic> {
+    let dump = Dump::open(o)?;
+    let frame = dump.resolve(o.single_frame())?;
+    let bin = match o.bin {
+        Some(w) => w,
+        None => dump.spacing(o)?,
+    };
+    measure(&dump, o, frame, bin)
+}
+
+/// `analyze profile`: the deposit at every selected frame (default last).
+pub fn profile_report(o: &Options) -> Result<ProfileReport, Diagnostic> {
+    let dump = Dump::open(o)?;
+    let bin = match o.bin {
+        Some(w) => w,
+        None => dump.spacing(o)?,
+    };
+    let sels = if o.frames.is_empty() {
+        vec![o.single_frame()]
+    } else {
+        o.frames.clone()
+    };
+    let frames = sels
+        .iter()
+        .map(|&s| measure(&dump, o, dump.resolve(s)?, bin))
+        .collect::<Result<_, _>>()?;
+    Ok(ProfileReport { frames })
+}
+
+impl DepositReport {
+    fn header(&self) -> String {
+        format!(
+            "{} (group {}), frame {}, step {}, t = {} s: {} particles, {} left out as flung or detached",
+            self.file,
+            self.group,
+            self.frame,
+            self.step,
+            text_num(self.time_s),
+            self.particles,
+            self.ignored
+        )
+    }
+
+    fn json_object(&self) -> JsonObject {
+        JsonObject::new()
+            .num("runout_m", self.runout_m)
+            .num("height_m", self.height_m)
+            .num("time_s", self.time_s)
+            .int("frame", self.frame)
+            .int("step", self.step)
+            .int("particles", self.particles)
+            .int("ignored", self.ignored)
+            .num("front_m", self.front_m)
+            .num("bin_m", self.bin_m)
+            .num("x_ref_m", self.x_ref_m)
+            .num("z_ref_m", self.z_ref_m)
+    }
+
+    fn profile_json(&self) -> String {
+        json_array(self.profile.iter().map(|c| {
+            JsonObject::new()
+                .num("x_m", c.x)
+                .num("h_m", c.height.unwrap_or(f64::NAN))
+                .int("count", c.count)
+                .finish()
+        }))
+    }
+
+    fn profile_points(&self) -> Vec<(f64, f64)> {
+        self.profile
+            .iter()
+            .map(|c| (c.x, c.height.unwrap_or(f64::NAN)))
+            .collect()
+    }
+
+    fn label(&self) -> String {
+        format!("frame {}, t = {} s", self.frame, text_num(self.time_s))
+    }
+}
+
+fn profile_figure(frames: &[DepositReport]) -> Figure {
+    let title = match frames {
+        [one] => format!(
+            "Deposit profile: runout {} m, height {} m",
+            text_num(one.runout_m),
+            text_num(one.height_m)
+        ),
+        _ => "Deposit profiles".to_string(),
+    };
+    let mut f = Figure::new(&title, "x - x_ref (m)", "h (m)");
+    for r in frames {
+        let pts = r
+            .profile_points()
+            .into_iter()
+            .map(|(x, h)| (x - r.x_ref_m, h))
+            .collect();
+        f.push(&r.label(), pts, Mark::LineAndMarkers);
+    }
+    f
+}
+
+impl Report for DepositReport {
+    fn text(&self) -> String {
+        format!(
+            "{}\nrunout {} m (front at x = {} m, back wall x_ref = {} m)\nheight {} m (floor z_ref = {} m)\n",
+            self.header(),
+            text_num(self.runout_m),
+            text_num(self.front_m),
+            text_num(self.x_ref_m),
+            text_num(self.height_m),
+            text_num(self.z_ref_m)
+        )
+    }
+
+    fn csv(&self) -> String {
+        format!(
+            "frame,step,time_s,particles,ignored,runout_m,height_m,front_m\n{},{},{},{},{},{},{},{}\n",
+            self.frame,
+            self.step,
+            csv_num(self.time_s),
+            self.particles,
+            self.ignored,
+            csv_num(self.runout_m),
+            csv_num(self.height_m),
+            csv_num(self.front_m)
+        )
+    }
+
+    fn json(&self) -> String {
+        self.json_object()
+            .str("file", &self.file)
+            .str("group", &self.group)
+            .finish()
+    }
+
+    fn figure(&self) -> Figure {
+        profile_figure(std::slice::from_ref(self))
+    }
+}
+
+impl Report for ProfileReport {
+    fn text(&self) -> String {
+        let mut out = String::new();
+        for r in &self.frames {
+            out.push_str(&format!(
+                "{}\nrunout {} m, height {} m, columns of {} m\n  x_m        h_m        count\n",
+                r.header(),
+                text_num(r.runout_m),
+                text_num(r.height_m),
+                text_num(r.bin_m)
+            ));
+            for c in &r.profile {
+                let h = c.height.map_or("-".to_string(), text_num);
+                out.push_str(&format!("  {:<10} {:<10} {}\n", text_num(c.x), h, c.count));
+            }
+        }
+        out
+    }
+
+    fn csv(&self) -> String {
+        let mut out = String::from("frame,step,time_s,x_m,h_m,count\n");
+        for r in &self.frames {
+            for c in &r.profile {
+                out.push_str(&format!(
+                    "{},{},{},{},{},{}\n",
+                    r.frame,
+                    r.step,
+                    csv_num(r.time_s),
+                    csv_num(c.x),
+                    csv_num(c.height.unwrap_or(f64::NAN)),
+                    c.count
+                ));
+            }
+        }
+        out
+    }
+
+    fn json(&self) -> String {
+        let first = self.frames.first();
+        JsonObject::new()
+            .str("file", first.map_or("", |r| &r.file))
+            .str("group", first.map_or("", |r| &r.group))
+            .num("bin_m", first.map_or(f64::NAN, |r| r.bin_m))
+            .raw(
+                "frames",
+                json_array(
+                    self.frames
+                        .iter()
+                        .map(|r| r.json_object().raw("profile", r.profile_json()).finish()),
+                ),
+            )
+            .finish()
+    }
+
+    fn figure(&self) -> Figure {
+        profile_figure(&self.frames)
+    }
+}

@@ -1,0 +1,402 @@
+//! The verbs of `talus analyze` and their options, parsed from the words
+//! after `talus analyze`; every mistake is a [`Diagnostic`] saying what
+//! was wrong, what was expected, and pointing at `talus analyze VERB -h`.
+
+use crate::input::diagnostics::Diagnostic;
+
+/// What `talus analyze` measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verb {
+    /// Runout and final height of a deposit at one frame.
+    Deposit,
+    /// Deposit profile h(x) at one or more frames.
+    Profile,
+    /// Binned velocity profile v_x(z) at one frame.
+    Velocity,
+    /// The time at which the flow stops.
+    Stop,
+}
+
+/// Every verb, in the order `talus analyze -h` lists them.
+pub const VERBS: [Verb; 4] = [Verb::Deposit, Verb::Profile, Verb::Velocity, Verb::Stop];
+
+/// Options every verb takes.
+const COMMON: [&str; 6] = ["--group", "--dx", "--json", "--csv", "--plot", "--help"];
+
+impl Verb {
+    /// The word on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verb::Deposit => "deposit",
+            Verb::Profile => "profile",
+            Verb::Velocity => "velocity",
+            Verb::Stop => "stop",
+        }
+    }
+
+    /// The verb named `word`.
+    pub fn from_name(word: &str) -> Option<Verb> {
+        VERBS.into_iter().find(|v| v.name() == word)
+    }
+
+    /// One line saying what the verb reports.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Verb::Deposit => "runout and final height of the deposit at one frame",
+            Verb::Profile => "deposit profile h(x) at one or more frames",
+            Verb::Velocity => "binned velocity profile v_x(z) at one frame",
+            Verb::Stop => "the time at which the flow stops (speed history)",
+        }
+    }
+
+    /// The synopsis.
+    pub fn usage(self) -> &'static str {
+        match self {
+            Verb::Deposit => {
+                "talus analyze deposit DUMP.h5 [--group G] [--frame N|last] [--dx D|auto] \
+                 [--x-ref X] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
+            }
+            Verb::Profile => {
+                "talus analyze profile DUMP.h5 [--group G] [--frame N|last[,N...]] [--bin W] \
+                 [--dx D|auto] [--x-ref X] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
+            }
+            Verb::Velocity => {
+                "talus analyze velocity DUMP.h5 [--group G] [--frame N|last] [--bin W] \
+                 [--dx D|auto] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
+            }
+            Verb::Stop => {
+                "talus analyze stop DUMP.h5 [--group G] [--speed rms|max] [--threshold V] \
+                 [--dx D|auto] [--json|--csv] [--plot FILE.png|FILE.svg]"
+            }
+        }
+    }
+
+    /// The options of this verb besides [`COMMON`].
+    fn own_flags(self) -> &'static [&'static str] {
+        match self {
+            Verb::Deposit => &["--frame", "--x-ref", "--z-ref"],
+            Verb::Profile => &["--frame", "--bin", "--x-ref", "--z-ref"],
+            Verb::Velocity => &["--frame", "--bin", "--z-ref"],
+            Verb::Stop => &["--speed", "--threshold"],
+        }
+    }
+
+    fn allows(self, flag: &str) -> bool {
+        COMMON.contains(&flag) || self.own_flags().contains(&flag)
+    }
+
+    fn flag_list(self) -> String {
+        let mut all: Vec<&str> = self.own_flags().to_vec();
+        all.extend(COMMON);
+        all.join(", ")
+    }
+}
+
+/// Output format on standard output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Lines for a person to read.
+    Text,
+    /// Comma-separated values with a header line.
+    Csv,
+    /// One JSON object.
+    Json,
+}
+
+/// A frame as the user names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameSel {
+    /// Frame number, from 0.
+    Index(usize),
+    /// The last complete frame.
+    Last,
+}
+
+/// Which speed of a frame `analyze stop` follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedMeasure {
+    /// Root mean square speed of the group.
+    Rms,
+    /// Largest particle speed of the group.
+    Max,
+}
+
+impl SpeedMeasure {
+    /// `rms` or `max`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SpeedMeasure::Rms => "rms",
+            SpeedMeasure::Max => "max",
+        }
+    }
+}
+
+/// Parsed options of one `talus analyze VERB` call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The verb.
+    pub verb: Verb,
+    /// The H5MD dump.
+    pub file: String,
+    /// Particle group in the dump; `None`: the only one, or `all`.
+    pub group: Option<String>,
+    /// Frames to analyse; empty: the last one.
+    pub frames: Vec<FrameSel>,
+    /// Particle spacing (m); `None`: estimated from frame 0.
+    pub dx: Option<f64>,
+    /// Bin width of profiles (m); `None`: dx.
+    pub bin: Option<f64>,
+    /// Back wall: runouts are `front - x_ref`.
+    pub x_ref: f64,
+    /// Floor: heights are `top - z_ref`; z bins start there.
+    pub z_ref: f64,
+    /// Stop speed (m/s); `None`: the default of [`SpeedMeasure`].
+    pub threshold: Option<f64>,
+    /// Speed followed by `stop`.
+    pub speed: SpeedMeasure,
+    /// Output format.
+    pub format: Format,
+    /// Figure to write (`.png` or `.svg`).
+    pub plot: Option<String>,
+    /// `-h`: print the verb's help and do nothing else.
+    pub help: bool,
+}
+
+impl Options {
+    /// The defaults of `verb` for `file`.
+    pub fn new(verb: Verb, file: &str) -> Self {
+        Options {
+            verb,
+            file: file.to_string(),
+            group: None,
+            frames: Vec::new(),
+            dx: None,
+            bin: None,
+            x_ref: 0.0,
+            z_ref: 0.0,
+            threshold: None,
+            speed: SpeedMeasure::Rms,
+            format: Format::Text,
+            plot: None,
+            help: false,
+        }
+    }
+
+    /// `analyze VERB`, the command name in diagnostics.
+    pub fn command(&self) -> String {
+        format!("analyze {}", self.verb.name())
+    }
+
+    /// A diagnostic of this verb with the standard hint.
+    pub fn error(&self, message: impl Into<String>) -> Diagnostic {
+        verb_error(self.verb, message)
+    }
+
+    /// The single frame of a one-frame verb (the last if none was named).
+    pub fn single_frame(&self) -> FrameSel {
+        self.frames.first().copied().unwrap_or(FrameSel::Last)
+    }
+
+    /// Parses the words after `talus analyze VERB`.
+    pub fn parse(verb: Verb, args: &[String]) -> Result<Self, Diagnostic> {
+        let mut o = Options::new(verb, "");
+        let mut i = 0;
+        while i < args.len() {
+            let word = args[i].as_str();
+            let (flag, inline) = match word.split_once('=') {
+                Some((f, v)) if f.starts_with("--") => (f, Some(v.to_string())),
+                _ => (word, None),
+            };
+            let flag = match flag {
+                "-h" => "--help",
+                f => f,
+            };
+            if !flag.starts_with('-') || flag == "-" {
+                if o.file.is_empty() {
+                    o.file = word.to_string();
+                    i += 1;
+                    continue;
+                }
+                return Err(verb_error(verb, format!("unexpected argument '{word}'"))
+                    .expected(format!("one dump file (already given: '{}')", o.file)));
+            }
+            if !verb.allows(flag) {
+                let known = VERBS.iter().any(|v| v.allows(flag));
+                let what = if known {
+                    format!("option '{flag}' does not apply to analyze {}", verb.name())
+                } else {
+                    format!("unknown option '{flag}'")
+                };
+                return Err(verb_error(verb, what).expected(format!("one of {}", verb.flag_list())));
+            }
+            let takes_value = !matches!(flag, "--json" | "--csv" | "--help");
+            let value = if !takes_value {
+                if inline.is_some() {
+                    return Err(verb_error(verb, format!("option '{flag}' takes no value")));
+                }
+                String::new()
+            } else if let Some(v) = inline {
+                v
+            } else {
+                i += 1;
+                match args.get(i) {
+                    Some(v) => v.clone(),
+                    None => {
+                        return Err(verb_error(verb, format!("option '{flag}' needs a value"))
+                            .expected(value_expected(flag)))
+                    }
+                }
+            };
+            o.set(flag, &value)?;
+            i += 1;
+        }
+        if o.file.is_empty() && !o.help {
+            return Err(verb_error(verb, "no dump file given").expected(verb.usage()));
+        }
+        Ok(o)
+    }
+
+    fn set(&mut self, flag: &str, value: &str) -> Result<(), Diagnostic> {
+        let bad = || {
+            verb_error(self.verb, format!("bad value '{value}' for {flag}"))
+                .expected(value_expected(flag))
+        };
+        let positive = || {
+            value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(bad)
+        };
+        let finite = || {
+            value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(bad)
+        };
+        match flag {
+            "--group" if !value.is_empty() => self.group = Some(value.to_string()),
+            "--frame" => self.frames = parse_frames(self.verb, value).ok_or_else(bad)?,
+            "--dx" if value == "auto" => self.dx = None,
+            "--dx" => self.dx = Some(positive()?),
+            "--bin" => self.bin = Some(positive()?),
+            "--threshold" => self.threshold = Some(positive()?),
+            "--x-ref" => self.x_ref = finite()?,
+            "--z-ref" => self.z_ref = finite()?,
+            "--speed" => {
+                self.speed = match value {
+                    "rms" => SpeedMeasure::Rms,
+                    "max" => SpeedMeasure::Max,
+                    _ => return Err(bad()),
+                }
+            }
+            "--json" => self.format = Format::Json,
+            "--csv" => self.format = Format::Csv,
+            "--plot" if !value.is_empty() => self.plot = Some(value.to_string()),
+            "--help" => self.help = true,
+            _ => return Err(bad()),
+        }
+        Ok(())
+    }
+}
+
+/// `N`, `last`, or (for `profile`) a comma-separated list of them.
+fn parse_frames(verb: Verb, value: &str) -> Option<Vec<FrameSel>> {
+    let frames: Option<Vec<FrameSel>> = value
+        .split(',')
+        .map(|w| match w.trim() {
+            "last" => Some(FrameSel::Last),
+            n => n.parse().ok().map(FrameSel::Index),
+        })
+        .collect();
+    frames.filter(|f| verb == Verb::Profile || f.len() == 1)
+}
+
+fn value_expected(flag: &str) -> String {
+    match flag {
+        "--frame" => "a frame number from 0, or last (profile: a list such as 0,10,last)",
+        "--dx" => "a positive particle spacing in m, or auto",
+        "--bin" | "--threshold" => "a positive number",
+        "--x-ref" | "--z-ref" => "a number (m)",
+        "--speed" => "rms or max",
+        "--group" => "the name of a particle group of the dump",
+        "--plot" => "a file name ending in .png or .svg",
+        _ => "no value",
+    }
+    .to_string()
+}
+
+/// A diagnostic of `analyze VERB` with the hint to its help.
+pub fn verb_error(verb: Verb, message: impl Into<String>) -> Diagnostic {
+    Diagnostic::new(message)
+        .in_command(&format!("analyze {}", verb.name()))
+        .hint(format!(
+            "talus analyze {} -h shows the options",
+            verb.name()
+        ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn words(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn parses_every_kind_of_option() {
+        let o = Options::parse(
+            Verb::Deposit,
+            &words("d.h5 --frame 3 --dx 0.005 --json --x-ref -0.01 --group=grain"),
+        )
+        .expect("valid");
+        assert_eq!(o.frames, [FrameSel::Index(3)]);
+        assert_eq!(
+            (o.dx, o.x_ref, o.format),
+            (Some(0.005), -0.01, Format::Json)
+        );
+        assert_eq!(o.group.as_deref(), Some("grain"));
+        let p = Options::parse(
+            Verb::Profile,
+            &words("d.h5 --frame 0,2,last --csv --bin 0.02"),
+        )
+        .expect("valid");
+        assert_eq!(
+            p.frames,
+            [FrameSel::Index(0), FrameSel::Index(2), FrameSel::Last]
+        );
+        assert_eq!((p.bin, p.format), (Some(0.02), Format::Csv));
+        let s = Options::parse(
+            Verb::Stop,
+            &words("d.h5 --speed max --threshold 0.01 --dx auto"),
+        )
+        .expect("valid");
+        assert_eq!(
+            (s.speed, s.threshold, s.dx),
+            (SpeedMeasure::Max, Some(0.01), None)
+        );
+        assert!(Options::parse(Verb::Stop, &words("-h")).expect("help").help);
+    }
+
+    #[test]
+    fn mistakes_are_diagnostics() {
+        let err = |verb, s: &str| Options::parse(verb, &words(s)).unwrap_err().to_string();
+        let e = err(Verb::Deposit, "d.h5 --frame x");
+        assert!(
+            e.starts_with("ERROR: analyze deposit: bad value 'x' for --frame"),
+            "{e}"
+        );
+        assert!(e.contains("hint: talus analyze deposit -h"), "{e}");
+        assert!(err(Verb::Deposit, "d.h5 --frame 1,2").contains("bad value"));
+        assert!(err(Verb::Deposit, "d.h5 --bin 1").contains("does not apply to analyze deposit"));
+        assert!(err(Verb::Deposit, "d.h5 --bogus").contains("unknown option '--bogus'"));
+        assert!(err(Verb::Velocity, "d.h5 --bin").contains("needs a value"));
+        assert!(err(Verb::Velocity, "d.h5 --bin -1").contains("positive"));
+        assert!(err(Verb::Stop, "d.h5 --speed fast").contains("rms or max"));
+        assert!(err(Verb::Stop, "a.h5 b.h5").contains("unexpected argument 'b.h5'"));
+        assert!(err(Verb::Stop, "").contains("no dump file"));
+        assert!(err(Verb::Stop, "d.h5 --json=1").contains("takes no value"));
+    }
+}

@@ -1,0 +1,177 @@
+//! `talus analyze stop`: the speed history of a dump and the time at which
+//! the flow stops ([`crate::analysis::stop::stop_time`]).
+
+use super::dump::Dump;
+use super::format::{csv_num, json_array, json_num, text_num, JsonObject};
+use super::options::{Options, SpeedMeasure};
+use super::Report;
+use crate::analysis::stop::{
+    default_rms_stop_speed, default_stop_speed, max_speed, rms_speed, stop_time, Stop,
+};
+use crate::input::diagnostics::Diagnostic;
+use crate::output::plot::{Figure, Mark};
+
+/// Gravity of the default stop speeds, m/s^2.
+const G: f64 = 9.81;
+
+/// The speed history and the stop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopReport {
+    /// Dump file.
+    pub file: String,
+    /// Particle group.
+    pub group: String,
+    /// The speed followed.
+    pub speed: SpeedMeasure,
+    /// Stop speed.
+    pub threshold_m_s: f64,
+    /// Time of every frame.
+    pub times_s: Vec<f64>,
+    /// Step of every frame.
+    pub steps: Vec<i64>,
+    /// The speed of every frame.
+    pub speeds_m_s: Vec<f64>,
+    /// The first frame from which every speed is below the threshold;
+    /// `None` while the last frame is still moving.
+    pub stop: Option<Stop>,
+}
+
+/// The default stop speed of `speed` for spacing `dx`.
+pub fn default_threshold(speed: SpeedMeasure, dx: f64) -> f64 {
+    match speed {
+        SpeedMeasure::Rms => default_rms_stop_speed(dx, G),
+        SpeedMeasure::Max => default_stop_speed(dx, G),
+    }
+}
+
+/// `analyze stop`: the speed of every frame and the stop frame.
+pub fn stop_report(o: &Options) -> Result<StopReport, Diagnostic> {
+    let dump = Dump::open(o)?;
+    let threshold = match o.threshold {
+        Some(v) => v,
+        None => default_threshold(o.speed, dump.spacing(o)?),
+    };
+    let measure = match o.speed {
+        SpeedMeasure::Rms => rms_speed,
+        SpeedMeasure::Max => max_speed,
+    };
+    let speeds = (0..dump.frames())
+        .map(|k| dump.velocities(k).map(|v| measure(&v)))
+        .collect::<Result<Vec<f64>, _>>()?;
+    let stop = stop_time(&dump.times, &speeds, threshold).map_err(|m| o.error(m))?;
+    Ok(StopReport {
+        file: dump.path.clone(),
+        group: dump.group.clone(),
+        speed: o.speed,
+        threshold_m_s: threshold,
+        times_s: dump.times.clone(),
+        steps: dump.steps.clone(),
+        speeds_m_s: speeds,
+        stop,
+    })
+}
+
+impl Report for StopReport {
+    fn text(&self) -> String {
+        let name = self.speed.name();
+        let head = format!(
+            "{} (group {}): {} frames, t = {} to {} s\n",
+            self.file,
+            self.group,
+            self.times_s.len(),
+            text_num(self.times_s.first().copied().unwrap_or(f64::NAN)),
+            text_num(self.times_s.last().copied().unwrap_or(f64::NAN))
+        );
+        let verdict = match self.stop {
+            Some(s) => format!(
+                "the flow stops at frame {}, t = {} s: the {name} speed stays below {} m/s from then on\n",
+                s.frame,
+                text_num(s.time),
+                text_num(self.threshold_m_s)
+            ),
+            None => format!(
+                "the flow has not stopped: the {name} speed of the last frame is {} m/s, not below {} m/s\n",
+                text_num(self.speeds_m_s.last().copied().unwrap_or(f64::NAN)),
+                text_num(self.threshold_m_s)
+            ),
+        };
+        head + &verdict
+    }
+
+    fn csv(&self) -> String {
+        let mut out = format!(
+            "frame,step,time_s,{}_speed_m_s,stopped\n",
+            self.speed.name()
+        );
+        for (k, (&t, &v)) in self.times_s.iter().zip(&self.speeds_m_s).enumerate() {
+            let stopped = self.stop.is_some_and(|s| k >= s.frame);
+            out.push_str(&format!(
+                "{k},{},{},{},{}\n",
+                self.steps[k],
+                csv_num(t),
+                csv_num(v),
+                u8::from(stopped)
+            ));
+        }
+        out
+    }
+
+    fn json(&self) -> String {
+        let (frame, time) = match self.stop {
+            Some(s) => (s.frame.to_string(), json_num(s.time)),
+            None => ("null".to_string(), "null".to_string()),
+        };
+        JsonObject::new()
+            .str("file", &self.file)
+            .str("group", &self.group)
+            .raw("stopped", self.stop.is_some().to_string())
+            .raw("frame", frame)
+            .raw("time_s", time)
+            .str("speed", self.speed.name())
+            .num("threshold_m_s", self.threshold_m_s)
+            .int("frames", self.times_s.len())
+            .raw(
+                "times_s",
+                json_array(self.times_s.iter().map(|&t| json_num(t))),
+            )
+            .raw(
+                "speeds_m_s",
+                json_array(self.speeds_m_s.iter().map(|&v| json_num(v))),
+            )
+            .finish()
+    }
+
+    fn figure(&self) -> Figure {
+        let title = match self.stop {
+            Some(s) => format!("Stopped at t = {} s", text_num(s.time)),
+            None => "Not stopped by the last frame".to_string(),
+        };
+        let y = format!("{} speed (m/s)", self.speed.name());
+        let mut f = Figure::new(&title, "t (s)", &y);
+        let pts = self
+            .times_s
+            .iter()
+            .copied()
+            .zip(self.speeds_m_s.iter().copied())
+            .collect();
+        f.push(
+            &format!("{} speed", self.speed.name()),
+            pts,
+            Mark::LineAndMarkers,
+        );
+        let (t0, t1) = (
+            self.times_s.first().copied().unwrap_or(0.0),
+            self.times_s.last().copied().unwrap_or(0.0),
+        );
+        let v = self.threshold_m_s;
+        f.push("threshold", vec![(t0, v), (t1, v)], Mark::Line);
+        if let Some(s) = self.stop {
+            f.push(
+                "stop",
+                vec![(s.time, self.speeds_m_s[s.frame])],
+                Mark::Markers,
+            );
+        }
+        f
+    }
+}
