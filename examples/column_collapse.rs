@@ -4,7 +4,11 @@
 //! then stepped until the column is at rest, and the deposit is measured
 //! with `talus::analysis::deposit`.
 //!
-//!     cargo run --release --example column_collapse [ASPECT]
+//!     cargo run --release --example column_collapse [ASPECT [DUMP.h5]]
+//!
+//! With DUMP.h5 the grains are also written to an H5MD dump (group
+//! `grain`, positions and velocities every 100 steps), for `talus analyze`
+//! (docs/analysis.md makes its figures from one).
 //!
 //! The column is 9 cm long (x), ASPECT x 9 cm high (default 1) and 4
 //! particles (4 cm) wide, periodic in y, against a back wall at x = 0 on a
@@ -73,6 +77,37 @@ fn half_space(system: &mut System, id: &str, lo: [f64; 3], hi: [f64; 3]) {
     let block = Block::new(Vector3::from(lo), Vector3::from(hi)).expect("a block");
     let r: Box<dyn Region> = Box::new(ShapeRegion::new(block, Side::In));
     system.regions.insert(id.to_string(), r);
+}
+
+/// Appends the grains (type 1) of `system`, in tag order, to `w`.
+#[cfg(feature = "hdf5")]
+fn dump_grains(w: &mut talus::output::h5md::H5mdWriter, system: &System) -> Result<(), String> {
+    use talus::output::h5md::{Boundary as B, Frame, FrameBox};
+    let a = &system.atoms;
+    let mut grains: Vec<usize> = (0..a.nlocal).filter(|&i| a.kind[i] == 1).collect();
+    grains.sort_by_key(|&i| a.tag[i]);
+    let id: Vec<i64> = grains.iter().map(|&i| a.tag[i]).collect();
+    let x: Vec<Vector3<f64>> = grains.iter().map(|&i| a.x[i]).collect();
+    let v: Vec<Vector3<f64>> = grains.iter().map(|&i| a.v[i]).collect();
+    let d = system.domain.as_ref().ok_or("no box")?;
+    let periodic = d.periodicity().map(|p| if p { B::Periodic } else { B::NonPeriodic });
+    w.append_frame(&Frame {
+        step: system.step as i64,
+        time: system.time,
+        dimension: 3,
+        sim_box: FrameBox {
+            lo: d.lo().into(),
+            edges: d.lengths().into(),
+            boundary: periodic,
+        },
+        id: &id,
+        species: &vec![1; id.len()],
+        position: &x,
+        velocity: Some(&v),
+        force: None,
+        image: None,
+        extras: &[],
+    })
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -186,6 +221,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // (checked every 100 steps after the first 0.2 s), or 3 s.
     let started = std::time::Instant::now();
     engine.setup(&mut system)?;
+    #[cfg(feature = "hdf5")]
+    let mut dump = match std::env::args().nth(2) {
+        Some(path) => {
+            let options = talus::output::h5md::H5mdOptions::default();
+            let mut w = talus::output::h5md::H5mdWriter::create(&path, "grain", options)?;
+            dump_grains(&mut w, &system)?;
+            Some(w)
+        }
+        None => None,
+    };
     // rms speed of the loaded grains (p > 0): a grain that detached from the
     // front has no pressure, hence no friction, and slides away or falls off
     // the floor; it does not count.
@@ -206,6 +251,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for _ in 0..100 {
             engine.step(&mut system)?;
         }
+        #[cfg(feature = "hdf5")]
+        if let Some(w) = dump.as_mut() {
+            dump_grains(w, &system)?;
+        }
         let v = rms(&system);
         if (system.time > 0.2 && v < vstop()) || system.time > 3.0 {
             println!(
@@ -216,6 +265,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             break;
         }
+    }
+
+    #[cfg(feature = "hdf5")]
+    if let Some(w) = dump {
+        w.close()?;
     }
 
     // The deposit of the grains still on the floor (default rules of

@@ -27,11 +27,15 @@ pub struct DepositParams {
     /// Floor height: heights are `z - z_ref`, and a column belongs to the
     /// deposit only if it reaches down to the floor.
     pub z_ref: f64,
+    /// Particles more than this many z bins below the floor (`z < z_ref -
+    /// depth w`) have fallen off it or through it and are ignored; `None`
+    /// keeps them.
+    pub floor_depth: Option<usize>,
 }
 
 impl DepositParams {
     /// Defaults for particle spacing `dx`: bins of width `dx`, `n_min = 1`,
-    /// `max_gap = 1`.
+    /// `max_gap = 1`, no depth limit.
     pub fn from_dx(dx: f64, x_ref: f64, z_ref: f64) -> Self {
         DepositParams {
             bin_width: dx,
@@ -39,6 +43,20 @@ impl DepositParams {
             max_gap: 1,
             x_ref,
             z_ref,
+            floor_depth: None,
+        }
+    }
+
+    /// The rule of `talus analyze` for a dump with `rows` particles across
+    /// its width (1 in 2-D): as [`DepositParams::from_dx`], but a column
+    /// counts only with at least half a row's worth of particles (`n_min =
+    /// max(1, rows / 2)`), and particles more than one bin below the floor
+    /// are ignored (`floor_depth = 1`).
+    pub fn for_dump(dx: f64, x_ref: f64, z_ref: f64, rows: usize) -> Self {
+        DepositParams {
+            n_min: (rows / 2).max(1),
+            floor_depth: Some(1),
+            ..DepositParams::from_dx(dx, x_ref, z_ref)
         }
     }
 }
@@ -91,7 +109,11 @@ pub fn deposit(x: &[f64], z: &[f64], params: &DepositParams) -> Result<Deposit, 
     let xbins = Bins::new(params.x_ref, params.bin_width)?;
     let zbins = Bins::new(params.z_ref, params.bin_width)?;
     let mut columns: BTreeMap<i64, Vec<usize>> = BTreeMap::new();
+    let depth = params.floor_depth.map_or(i64::MIN, |d| -(d as i64));
     for (i, &xi) in x.iter().enumerate() {
+        if zbins.index(z[i]) < depth {
+            continue;
+        }
         columns.entry(xbins.index(xi)).or_default().push(i);
     }
     let bodies: BTreeMap<i64, ColumnBody> = columns
@@ -305,6 +327,34 @@ mod tests {
             ..DepositParams::from_dx(DX, 0.0, 0.0)
         };
         assert_eq!(deposit(&x, &z, &strict).expect("strict").front, front);
+    }
+
+    #[test]
+    fn stragglers_and_fallen_grains_are_ignored_by_the_dump_rule() {
+        // Four rows across y (n_min = 2): one lone grain per column beyond the
+        // front, in a chain of columns, and a grain sunk 2.5 bins below the
+        // floor two columns out.
+        let (mut x, mut z, front, top) = heap(10, 0.05);
+        for (xi, zi) in [
+            (front + DX, 0.004),
+            (front + 2.0 * DX, -0.003),
+            (front + 3.0 * DX, -0.025),
+        ] {
+            x.push(xi);
+            z.push(zi);
+        }
+        let plain = deposit(&x, &z, &DepositParams::from_dx(DX, 0.0, 0.0)).expect("plain");
+        assert_eq!(plain.front, front + 3.0 * DX);
+        let d = deposit(&x, &z, &DepositParams::for_dump(DX, 0.0, 0.0, 4)).expect("dump rule");
+        assert_eq!((d.front, d.top, d.n_ignored), (front, top, 3));
+        // Without the n_min, the chain down to the sunk grain (which is
+        // dropped) counts: front + 2 dx.
+        let depth_only = DepositParams {
+            floor_depth: Some(1),
+            ..DepositParams::from_dx(DX, 0.0, 0.0)
+        };
+        let e = deposit(&x, &z, &depth_only).expect("depth only");
+        assert_eq!((e.front, e.n_ignored), (front + 2.0 * DX, 1));
     }
 
     #[test]

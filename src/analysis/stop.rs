@@ -33,6 +33,26 @@ pub fn rms_speed(v: &[Vector3<f64>]) -> f64 {
     (v.iter().map(|vi| vi.norm_squared()).sum::<f64>() / v.len() as f64).sqrt()
 }
 
+/// The speeds |v|, in increasing order, without the fastest
+/// `floor(trim n)` of the `n` particles (`trim` in [0, 1)): flung
+/// particles, which the deposit rule also leaves out, then do not keep a
+/// deposit "moving". NaN speeds sort last, so they are dropped first.
+pub fn trimmed_speeds(v: &[Vector3<f64>], trim: f64) -> Vec<f64> {
+    let mut s: Vec<f64> = v.iter().map(|vi| vi.norm()).collect();
+    s.sort_by(f64::total_cmp);
+    let drop = (trim.clamp(0.0, 1.0) * s.len() as f64).floor() as usize;
+    s.truncate(s.len() - drop.min(s.len()));
+    s
+}
+
+/// Root mean square of a list of speeds (0 for none).
+pub fn rms(speeds: &[f64]) -> f64 {
+    if speeds.is_empty() {
+        return 0.0;
+    }
+    (speeds.iter().map(|s| s * s).sum::<f64>() / speeds.len() as f64).sqrt()
+}
+
 /// Largest |v| of a set of velocities (0 for none).
 pub fn max_speed(v: &[Vector3<f64>]) -> f64 {
     v.iter().map(|vi| vi.norm()).fold(0.0, f64::max)
@@ -125,6 +145,16 @@ mod tests {
         // sqrt((25 + 36) / 2)
         assert_eq!(rms_speed(&v), 30.5f64.sqrt());
         assert_eq!(rms_speed(&[]), 0.0);
+        // 20 particles at 0.01 and 1 flung at 5 m/s: trimming 5 % drops
+        // floor(1.05) = 1 particle, the flung one.
+        let mut w = vec![Vector3::new(0.0, 0.01, 0.0); 20];
+        w.push(Vector3::new(3.0, 0.0, 4.0));
+        let kept = trimmed_speeds(&w, 0.05);
+        assert_eq!(kept.len(), 20);
+        assert_eq!(rms(&kept), 0.01);
+        assert_eq!(trimmed_speeds(&w, 0.0).len(), 21);
+        assert!((rms(&trimmed_speeds(&w, 0.0)) - rms_speed(&w)).abs() < 1e-16);
+        assert!(trimmed_speeds(&w, 1.0).is_empty());
         assert!((default_rms_stop_speed(0.01, 9.81) - 0.025_056_735_621_385_32).abs() < 1e-16);
         // 0.01 sqrt(9.81 * 0.01) = 0.01 * 0.31320919...
         assert!((default_stop_speed(0.01, 9.81) - 0.003_132_091_952_673_165).abs() < 1e-17);

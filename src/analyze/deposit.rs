@@ -34,6 +34,8 @@ pub struct DepositReport {
     pub front_m: f64,
     /// Width of the columns of the rule.
     pub bin_m: f64,
+    /// Fewest particles of a column of the deposit.
+    pub n_min: usize,
     /// Back wall.
     pub x_ref_m: f64,
     /// Floor.
@@ -49,16 +51,30 @@ pub struct ProfileReport {
     pub frames: Vec<DepositReport>,
 }
 
-/// Applies the deposit rule to `frame` of `dump` with columns of width `bin`.
+/// The deposit rule of `o` for `dump`: [`DepositParams::for_dump`] with
+/// columns of `--bin` (else the spacing) and `--n-min` if given.
+pub fn params(dump: &Dump, o: &Options) -> Result<DepositParams, Diagnostic> {
+    let bin = match o.bin {
+        Some(w) => w,
+        None => dump.spacing(o)?,
+    };
+    let rows = dump.rows_across(bin)?;
+    let p = DepositParams::for_dump(bin, o.x_ref, o.z_ref, rows);
+    Ok(DepositParams {
+        n_min: o.n_min.unwrap_or(p.n_min),
+        ..p
+    })
+}
+
+/// Applies the deposit rule `params` to `frame` of `dump`.
 pub fn measure(
     dump: &Dump,
     o: &Options,
     frame: usize,
-    bin: f64,
+    params: &DepositParams,
 ) -> Result<DepositReport, Diagnostic> {
     let c = dump.coordinates(frame)?;
-    let params = DepositParams::from_dx(bin, o.x_ref, o.z_ref);
-    let d = deposit(&c.x, &c.up, &params).map_err(|m| o.error(format!("frame {frame}: {m}")))?;
+    let d = deposit(&c.x, &c.up, params).map_err(|m| o.error(format!("frame {frame}: {m}")))?;
     Ok(DepositReport {
         file: dump.path.clone(),
         group: dump.group.clone(),
@@ -70,7 +86,8 @@ pub fn measure(
         runout_m: d.runout,
         height_m: d.height,
         front_m: d.front,
-        bin_m: bin,
+        bin_m: params.bin_width,
+        n_min: params.n_min,
         x_ref_m: o.x_ref,
         z_ref_m: o.z_ref,
         profile: d.profile,
@@ -82,20 +99,13 @@ pub fn measure(
 pub fn deposit_report(o: &Options) -> Result<DepositReport, Diagnostic> {
     let dump = Dump::open(o)?;
     let frame = dump.resolve(o.single_frame())?;
-    let bin = match o.bin {
-        Some(w) => w,
-        None => dump.spacing(o)?,
-    };
-    measure(&dump, o, frame, bin)
+    measure(&dump, o, frame, &params(&dump, o)?)
 }
 
 /// `analyze profile`: the deposit at every selected frame (default last).
 pub fn profile_report(o: &Options) -> Result<ProfileReport, Diagnostic> {
     let dump = Dump::open(o)?;
-    let bin = match o.bin {
-        Some(w) => w,
-        None => dump.spacing(o)?,
-    };
+    let rule = params(&dump, o)?;
     let sels = if o.frames.is_empty() {
         vec![o.single_frame()]
     } else {
@@ -103,7 +113,7 @@ pub fn profile_report(o: &Options) -> Result<ProfileReport, Diagnostic> {
     };
     let frames = sels
         .iter()
-        .map(|&s| measure(&dump, o, dump.resolve(s)?, bin))
+        .map(|&s| measure(&dump, o, dump.resolve(s)?, &rule))
         .collect::<Result<_, _>>()?;
     Ok(ProfileReport { frames })
 }
@@ -133,6 +143,7 @@ impl DepositReport {
             .int("ignored", self.ignored)
             .num("front_m", self.front_m)
             .num("bin_m", self.bin_m)
+            .int("n_min", self.n_min)
             .num("x_ref_m", self.x_ref_m)
             .num("z_ref_m", self.z_ref_m)
     }

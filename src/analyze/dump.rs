@@ -192,6 +192,18 @@ impl Dump {
         })
     }
 
+    /// Rows of particles across the width in frame 0: the number of
+    /// occupied bins of width `w` along y in a 3-D dump, 1 in 2-D.
+    pub fn rows_across(&self, w: f64) -> Result<usize, Diagnostic> {
+        if self.dimension == 2 {
+            return Ok(1);
+        }
+        let first = self.coordinates(0)?;
+        let bins = crate::analysis::binning::Bins::new(0.0, w).map_err(|m| self.error(m))?;
+        let ys = first.points.iter().map(|p| p.y);
+        Ok(crate::analysis::binning::histogram(&bins, ys).len().max(1))
+    }
+
     /// The particle spacing: `o.dx`, or the median nearest-neighbour
     /// distance in frame 0 (the lattice the run started from).
     pub fn spacing(&self, o: &Options) -> Result<f64, Diagnostic> {

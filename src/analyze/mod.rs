@@ -60,10 +60,14 @@ options:
                    profile takes a list, e.g. --frame 0,10,last (overlaid in --plot)
   --dx D|auto      particle spacing in m; auto (default): median nearest-neighbour
                    distance in frame 0
-  --bin W          bin width of profiles in m (default dx)
+  --bin W          width of deposit columns and profile bins in m (default dx)
+  --n-min K        fewest particles of a deposit column (default: half the rows of
+                   particles across the width in frame 0, at least 1)
   --x-ref X        back wall: runout = front - X (default 0)
   --z-ref Z        floor: heights are measured from Z, z bins start there (default 0)
   --speed rms|max  speed of a frame that stop follows (default rms)
+  --trim F         fraction of the fastest particles left out of each frame's speed
+                   (default 0.05; 0 keeps every particle)
   --threshold V    stop speed in m/s (default 0.08 sqrt(g dx) for rms, 0.01 sqrt(g dx) for max)
   --json | --csv   output format (default: text)
   --plot FILE      also write a figure, FILE.png or FILE.svg

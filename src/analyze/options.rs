@@ -54,18 +54,19 @@ impl Verb {
         match self {
             Verb::Deposit => {
                 "talus analyze deposit DUMP.h5 [--group G] [--frame N|last] [--dx D|auto] \
-                 [--x-ref X] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
+                 [--bin W] [--n-min K] [--x-ref X] [--z-ref Z] [--json|--csv] \
+                 [--plot FILE.png|FILE.svg]"
             }
             Verb::Profile => {
                 "talus analyze profile DUMP.h5 [--group G] [--frame N|last[,N...]] [--bin W] \
-                 [--dx D|auto] [--x-ref X] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
+                 [--n-min K] [--dx D|auto] [--x-ref X] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
             }
             Verb::Velocity => {
                 "talus analyze velocity DUMP.h5 [--group G] [--frame N|last] [--bin W] \
                  [--dx D|auto] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
             }
             Verb::Stop => {
-                "talus analyze stop DUMP.h5 [--group G] [--speed rms|max] [--threshold V] \
+                "talus analyze stop DUMP.h5 [--group G] [--speed rms|max] [--trim F] [--threshold V] \
                  [--dx D|auto] [--json|--csv] [--plot FILE.png|FILE.svg]"
             }
         }
@@ -74,10 +75,10 @@ impl Verb {
     /// The options of this verb besides [`COMMON`].
     fn own_flags(self) -> &'static [&'static str] {
         match self {
-            Verb::Deposit => &["--frame", "--x-ref", "--z-ref"],
-            Verb::Profile => &["--frame", "--bin", "--x-ref", "--z-ref"],
+            Verb::Deposit => &["--frame", "--bin", "--n-min", "--x-ref", "--z-ref"],
+            Verb::Profile => &["--frame", "--bin", "--n-min", "--x-ref", "--z-ref"],
             Verb::Velocity => &["--frame", "--bin", "--z-ref"],
-            Verb::Stop => &["--speed", "--threshold"],
+            Verb::Stop => &["--speed", "--trim", "--threshold"],
         }
     }
 
@@ -91,6 +92,10 @@ impl Verb {
         all.join(", ")
     }
 }
+
+/// Default of `--trim`: the fastest 5 % of the particles of a frame are
+/// left out of its speed.
+pub const DEFAULT_TRIM: f64 = 0.05;
 
 /// Output format on standard output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -115,9 +120,10 @@ pub enum FrameSel {
 /// Which speed of a frame `analyze stop` follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpeedMeasure {
-    /// Root mean square speed of the group.
+    /// Root mean square speed of the kept particles.
     Rms,
-    /// Largest particle speed of the group.
+    /// Largest speed of the kept particles (with the default trim, the
+    /// 95th percentile of the group's speeds).
     Max,
 }
 
@@ -146,6 +152,9 @@ pub struct Options {
     pub dx: Option<f64>,
     /// Bin width of profiles (m); `None`: dx.
     pub bin: Option<f64>,
+    /// Fewest particles of a deposit column; `None`: half the rows across
+    /// the width (`DepositParams::for_dump`).
+    pub n_min: Option<usize>,
     /// Back wall: runouts are `front - x_ref`.
     pub x_ref: f64,
     /// Floor: heights are `top - z_ref`; z bins start there.
@@ -154,6 +163,8 @@ pub struct Options {
     pub threshold: Option<f64>,
     /// Speed followed by `stop`.
     pub speed: SpeedMeasure,
+    /// Fraction of the fastest particles `stop` leaves out of each frame.
+    pub trim: f64,
     /// Output format.
     pub format: Format,
     /// Figure to write (`.png` or `.svg`).
@@ -172,10 +183,12 @@ impl Options {
             frames: Vec::new(),
             dx: None,
             bin: None,
+            n_min: None,
             x_ref: 0.0,
             z_ref: 0.0,
             threshold: None,
             speed: SpeedMeasure::Rms,
+            trim: DEFAULT_TRIM,
             format: Format::Text,
             plot: None,
             help: false,
@@ -281,7 +294,16 @@ impl Options {
             "--dx" if value == "auto" => self.dx = None,
             "--dx" => self.dx = Some(positive()?),
             "--bin" => self.bin = Some(positive()?),
+            "--n-min" => {
+                self.n_min = Some(value.parse().ok().filter(|n| *n >= 1).ok_or_else(bad)?)
+            }
             "--threshold" => self.threshold = Some(positive()?),
+            "--trim" => {
+                self.trim = finite()
+                    .ok()
+                    .filter(|t| (0.0..1.0).contains(t))
+                    .ok_or_else(bad)?
+            }
             "--x-ref" => self.x_ref = finite()?,
             "--z-ref" => self.z_ref = finite()?,
             "--speed" => {
@@ -318,8 +340,10 @@ fn value_expected(flag: &str) -> String {
         "--frame" => "a frame number from 0, or last (profile: a list such as 0,10,last)",
         "--dx" => "a positive particle spacing in m, or auto",
         "--bin" | "--threshold" => "a positive number",
+        "--n-min" => "a whole number of particles, at least 1",
         "--x-ref" | "--z-ref" => "a number (m)",
         "--speed" => "rms or max",
+        "--trim" => "a fraction from 0 (keep every particle) to below 1",
         "--group" => "the name of a particle group of the dump",
         "--plot" => "a file name ending in .png or .svg",
         _ => "no value",

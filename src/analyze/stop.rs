@@ -6,7 +6,7 @@ use super::format::{csv_num, json_array, json_num, text_num, JsonObject};
 use super::options::{Options, SpeedMeasure};
 use super::Report;
 use crate::analysis::stop::{
-    default_rms_stop_speed, default_stop_speed, max_speed, rms_speed, stop_time, Stop,
+    default_rms_stop_speed, default_stop_speed, rms, stop_time, trimmed_speeds, Stop,
 };
 use crate::input::diagnostics::Diagnostic;
 use crate::output::plot::{Figure, Mark};
@@ -23,6 +23,8 @@ pub struct StopReport {
     pub group: String,
     /// The speed followed.
     pub speed: SpeedMeasure,
+    /// Fraction of the fastest particles left out of each frame.
+    pub trim: f64,
     /// Stop speed.
     pub threshold_m_s: f64,
     /// Time of every frame.
@@ -51,9 +53,12 @@ pub fn stop_report(o: &Options) -> Result<StopReport, Diagnostic> {
         Some(v) => v,
         None => default_threshold(o.speed, dump.spacing(o)?),
     };
-    let measure = match o.speed {
-        SpeedMeasure::Rms => rms_speed,
-        SpeedMeasure::Max => max_speed,
+    let measure = |v: &[_]| {
+        let kept = trimmed_speeds(v, o.trim);
+        match o.speed {
+            SpeedMeasure::Rms => rms(&kept),
+            SpeedMeasure::Max => kept.last().copied().unwrap_or(0.0),
+        }
     };
     let speeds = (0..dump.frames())
         .map(|k| dump.velocities(k).map(|v| measure(&v)))
@@ -63,6 +68,7 @@ pub fn stop_report(o: &Options) -> Result<StopReport, Diagnostic> {
         file: dump.path.clone(),
         group: dump.group.clone(),
         speed: o.speed,
+        trim: o.trim,
         threshold_m_s: threshold,
         times_s: dump.times.clone(),
         steps: dump.steps.clone(),
@@ -128,6 +134,7 @@ impl Report for StopReport {
             .raw("frame", frame)
             .raw("time_s", time)
             .str("speed", self.speed.name())
+            .num("trim", self.trim)
             .num("threshold_m_s", self.threshold_m_s)
             .int("frames", self.times_s.len())
             .raw(
@@ -148,6 +155,8 @@ impl Report for StopReport {
         };
         let y = format!("{} speed (m/s)", self.speed.name());
         let mut f = Figure::new(&title, "t (s)", &y);
+        // Speeds decay over decades; frames at rest (speed 0) are not drawn.
+        f.log_y = true;
         let pts = self
             .times_s
             .iter()

@@ -68,8 +68,10 @@ pub struct Figure {
     pub width: usize,
     /// Height in pixels.
     pub height: usize,
-    /// Make both axes include 0.
+    /// Make both axes include 0 (a logarithmic y axis ignores it).
     pub include_zero: bool,
+    /// Logarithmic y axis; points with y <= 0 are skipped.
+    pub log_y: bool,
 }
 
 /// Where the plot area lies and which values its edges show.
@@ -120,6 +122,7 @@ impl Figure {
             width: 800,
             height: 500,
             include_zero: true,
+            log_y: false,
         }
     }
 
@@ -132,11 +135,16 @@ impl Figure {
         });
     }
 
+    /// Whether `p` can be drawn: finite, and y > 0 on a logarithmic axis.
+    fn drawable(&self, p: (f64, f64)) -> bool {
+        p.0.is_finite() && p.1.is_finite() && (!self.log_y || p.1 > 0.0)
+    }
+
     fn finite_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.series
             .iter()
             .flat_map(|s| s.points.iter().copied())
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .filter(|&p| self.drawable(p))
     }
 
     /// The axes and the plot area; fails if no series has a finite point.
@@ -161,7 +169,14 @@ impl Figure {
             return Err("nothing to plot: no finite data point".to_string());
         }
         let x = Axis::fit(lo.0, hi.0, TARGET_TICKS);
-        let y = Axis::fit(lo.1, hi.1, TARGET_TICKS);
+        let y = if self.log_y {
+            let (ylo, yhi) = self
+                .finite_points()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+            Axis::fit_log(ylo, yhi, TARGET_TICKS)
+        } else {
+            Axis::fit(lo.1, hi.1, TARGET_TICKS)
+        };
         let char_h = (CELL_H * SCALE) as f64;
         let widest = y
             .ticks
@@ -177,7 +192,9 @@ impl Figure {
                 char_h + 10.0
             };
         let bottom = self.height as f64 - (PAD + char_h + 8.0 + char_h + 4.0 + TICK);
-        let right = self.width as f64 - PAD - 8.0;
+        // Room for half of the last x tick label, centred on the edge.
+        let last_x = x.ticks.last().map_or(0, |&t| text_width(&x.label(t)) * SCALE);
+        let right = self.width as f64 - PAD - (last_x as f64 / 2.0).max(8.0);
         if right - left < 50.0 || bottom - top < 50.0 {
             return Err(format!(
                 "a {} x {} figure leaves no room for the plot",
@@ -236,7 +253,7 @@ impl Figure {
             let px: Vec<Option<(f64, f64)>> = series
                 .points
                 .iter()
-                .map(|&p| (p.0.is_finite() && p.1.is_finite()).then(|| l.to_pixel(p)))
+                .map(|&p| self.drawable(p).then(|| l.to_pixel(p)))
                 .collect();
             if series.mark != Mark::Markers {
                 for run in px.split(Option::is_none) {
@@ -369,6 +386,13 @@ mod tests {
         let (px, py) = l.to_pixel((0.2, 0.1));
         assert!((px - l.right).abs() < 1e-9 && (py - l.top).abs() < 1e-9);
         assert!(Figure::new("", "", "").layout().is_err());
+        // Logarithmic y: the decade 1e-2 sits a third of the way up 1e-3..1.
+        let mut g = Figure::new("", "t", "v");
+        g.log_y = true;
+        g.push("", vec![(0.0, 1.0), (1.0, 0.003), (2.0, 0.0)], Mark::Line);
+        let lg = g.layout().expect("log layout");
+        let (_, py) = lg.to_pixel((0.0, 1e-2));
+        assert!((py - (lg.bottom - (lg.bottom - lg.top) / 3.0)).abs() < 1e-9);
         assert!(f.save(Path::new("figure.txt")).is_err());
     }
 }

@@ -1,6 +1,6 @@
 //! Axis ranges and "nice" tick marks: steps of 1, 2 or 5 times a power of
 //! ten, the range widened to whole steps, labels with as many decimals as
-//! the step needs.
+//! the step needs; or, on a logarithmic axis, whole decades.
 
 /// One axis: the shown range and its ticks.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,6 +13,9 @@ pub struct Axis {
     pub step: f64,
     /// Tick values, from `lo` to `hi`.
     pub ticks: Vec<f64>,
+    /// Logarithmic: positions follow log10 of the value, ticks are powers
+    /// of ten and `step` is the number of decades between them.
+    pub log: bool,
 }
 
 /// The smallest of 1, 2, 5 times a power of ten that is at least `raw`.
@@ -53,17 +56,55 @@ impl Axis {
             hi: last as f64 * step,
             step,
             ticks,
+            log: false,
         }
     }
 
-    /// Position of `v` along the axis: 0 at `lo`, 1 at `hi`.
+    /// A logarithmic axis covering `[min, max]` (both > 0) in whole
+    /// decades, with a tick every `ceil(decades / target)` decades.
+    pub fn fit_log(min: f64, max: f64, target: usize) -> Axis {
+        let ok = min.is_finite() && max.is_finite() && min > 0.0 && min <= max;
+        let (min, max) = if ok { (min, max) } else { (1.0, 10.0) };
+        let first = whole_steps(min.log10(), f64::floor);
+        let mut last = whole_steps(max.log10(), f64::ceil);
+        if last == first {
+            last += 1;
+        }
+        let step = (((last - first) as f64) / target.max(1) as f64).ceil().max(1.0) as i64;
+        let ticks = (first..=last)
+            .filter(|e| (e - first) % step == 0)
+            .map(|e| 10f64.powi(e as i32))
+            .collect();
+        Axis {
+            lo: 10f64.powi(first as i32),
+            hi: 10f64.powi(last as i32),
+            step: step as f64,
+            ticks,
+            log: true,
+        }
+    }
+
+    /// Position of `v` along the axis: 0 at `lo`, 1 at `hi` (NaN for
+    /// `v <= 0` on a logarithmic axis).
     pub fn fraction(&self, v: f64) -> f64 {
-        (v - self.lo) / (self.hi - self.lo)
+        if self.log {
+            let v = if v > 0.0 { v.log10() } else { f64::NAN };
+            (v - self.lo.log10()) / (self.hi.log10() - self.lo.log10())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        }
     }
 
     /// The label of tick value `v`.
     pub fn label(&self, v: f64) -> String {
-        format_tick(v, self.step, self.lo.abs().max(self.hi.abs()))
+        if self.log {
+            match v.log10().round() as i32 {
+                0 => "1".to_string(),
+                e => format!("1e{e}"),
+            }
+        } else {
+            format_tick(v, self.step, self.lo.abs().max(self.hi.abs()))
+        }
     }
 }
 
@@ -117,6 +158,21 @@ mod tests {
         assert!(flat.lo < 2.0 && flat.hi > 2.0);
         let zero = Axis::fit(0.0, 0.0, 4);
         assert_eq!((zero.lo, zero.hi), (-1.0, 1.0));
+    }
+
+    #[test]
+    fn logarithmic_axis() {
+        let a = Axis::fit_log(0.003, 0.9, 5);
+        assert_eq!((a.lo, a.hi), (1e-3, 1.0));
+        assert_eq!(a.ticks, [1e-3, 1e-2, 1e-1, 1.0]);
+        assert_eq!(a.label(1e-2), "1e-2");
+        assert_eq!(a.label(1.0), "1");
+        assert!((a.fraction(0.1) - 2.0 / 3.0).abs() < 1e-15);
+        assert!(a.fraction(0.0).is_nan());
+        // 12 decades, 5 intervals wanted: a tick every 3 decades.
+        let b = Axis::fit_log(1e-9, 500.0, 5);
+        assert_eq!(b.ticks, [1e-9, 1e-6, 1e-3, 1.0]);
+        assert_eq!(b.hi, 1e3);
     }
 
     #[test]
