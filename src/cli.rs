@@ -160,7 +160,9 @@ pub fn help_text() -> String {
         "talus {} - SPH for granular flows, driven by LAMMPS-style input scripts\n\n\
          Usage: talus [-in FILE] [-var NAME VALUE ...] [-log FILE|none] [-screen FILE|none]\n\
          \x20            [-echo none|screen|log|both] [-skiprun] [-nt THREADS] [-h]\n\
-         With no -in, the script is read from standard input.\n\nCommands:\n",
+         With no -in, the script is read from standard input.\n\
+         Post-processing of H5MD dumps: talus analyze deposit|profile|velocity|stop DUMP.h5 ...\n\
+         \x20 (talus analyze -h; docs/analysis.md)\n\nCommands:\n",
         env!("CARGO_PKG_VERSION")
     );
     let mut section = |title: &str, rows: &mut dyn Iterator<Item = (&str, &str)>| {

@@ -29,13 +29,12 @@ fn dir() -> PathBuf {
     d
 }
 
+/// One frame to write: time, positions, velocities.
+type DumpFrame = (f64, Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+
 /// Writes frames `(time, positions, velocities)` of group `group` as the
 /// H5MD file `name` in the test's directory.
-fn write_dump(
-    name: &str,
-    group: &str,
-    frames: &[(f64, Vec<Vector3<f64>>, Vec<Vector3<f64>>)],
-) -> PathBuf {
+fn write_dump(name: &str, group: &str, frames: &[DumpFrame]) -> PathBuf {
     let path = dir().join(name);
     let _files = HDF5_FILES.lock().unwrap_or_else(|e| e.into_inner());
     let mut w = H5mdWriter::create(&path, group, H5mdOptions::default()).expect("writer");

@@ -21,6 +21,5 @@ pub use profile::{binned_mean, velocity_profile, BinMean};
 pub use spacing::median_nn_distance;
 pub use stop::{
     default_rms_stop_speed, default_stop_speed, max_speed, rms, rms_speed, stop_time,
-    trimmed_speeds, Stop,
-    RMS_STOP_FRACTION, STOP_FRACTION,
+    trimmed_speeds, Stop, RMS_STOP_FRACTION, STOP_FRACTION,
 };

@@ -294,9 +294,7 @@ impl Options {
             "--dx" if value == "auto" => self.dx = None,
             "--dx" => self.dx = Some(positive()?),
             "--bin" => self.bin = Some(positive()?),
-            "--n-min" => {
-                self.n_min = Some(value.parse().ok().filter(|n| *n >= 1).ok_or_else(bad)?)
-            }
+            "--n-min" => self.n_min = Some(value.parse().ok().filter(|n| *n >= 1).ok_or_else(bad)?),
             "--threshold" => self.threshold = Some(positive()?),
             "--trim" => {
                 self.trim = finite()
@@ -414,7 +412,9 @@ mod tests {
         );
         assert!(e.contains("hint: talus analyze deposit -h"), "{e}");
         assert!(err(Verb::Deposit, "d.h5 --frame 1,2").contains("bad value"));
-        assert!(err(Verb::Deposit, "d.h5 --bin 1").contains("does not apply to analyze deposit"));
+        assert!(
+            err(Verb::Deposit, "d.h5 --speed max").contains("does not apply to analyze deposit")
+        );
         assert!(err(Verb::Deposit, "d.h5 --bogus").contains("unknown option '--bogus'"));
         assert!(err(Verb::Velocity, "d.h5 --bin").contains("needs a value"));
         assert!(err(Verb::Velocity, "d.h5 --bin -1").contains("positive"));

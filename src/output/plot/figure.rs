@@ -172,7 +172,9 @@ impl Figure {
         let y = if self.log_y {
             let (ylo, yhi) = self
                 .finite_points()
-                .fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+                .fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+                    (a.min(p.1), b.max(p.1))
+                });
             Axis::fit_log(ylo, yhi, TARGET_TICKS)
         } else {
             Axis::fit(lo.1, hi.1, TARGET_TICKS)
@@ -193,7 +195,10 @@ impl Figure {
             };
         let bottom = self.height as f64 - (PAD + char_h + 8.0 + char_h + 4.0 + TICK);
         // Room for half of the last x tick label, centred on the edge.
-        let last_x = x.ticks.last().map_or(0, |&t| text_width(&x.label(t)) * SCALE);
+        let last_x = x
+            .ticks
+            .last()
+            .map_or(0, |&t| text_width(&x.label(t)) * SCALE);
         let right = self.width as f64 - PAD - (last_x as f64 / 2.0).max(8.0);
         if right - left < 50.0 || bottom - top < 50.0 {
             return Err(format!(

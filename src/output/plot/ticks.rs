@@ -70,7 +70,9 @@ impl Axis {
         if last == first {
             last += 1;
         }
-        let step = (((last - first) as f64) / target.max(1) as f64).ceil().max(1.0) as i64;
+        let step = (((last - first) as f64) / target.max(1) as f64)
+            .ceil()
+            .max(1.0) as i64;
         let ticks = (first..=last)
             .filter(|e| (e - first) % step == 0)
             .map(|e| 10f64.powi(e as i32))
@@ -171,7 +173,7 @@ mod tests {
         assert!(a.fraction(0.0).is_nan());
         // 12 decades, 5 intervals wanted: a tick every 3 decades.
         let b = Axis::fit_log(1e-9, 500.0, 5);
-        assert_eq!(b.ticks, [1e-9, 1e-6, 1e-3, 1.0]);
+        assert_eq!(b.ticks, [1e-9, 1e-6, 1e-3, 1.0, 1e3]);
         assert_eq!(b.hi, 1e3);
     }
 
