@@ -1,12 +1,14 @@
 //! The figures of `talus::output::plot` read back by independent decoders
 //! (tests/plot_support): the PNG has a valid signature and chunk CRCs and
-//! its stored zlib blocks inflate to exactly the canvas rows; the SVG is
+//! its zlib stream (fixed-Huffman or stored blocks) inflates to exactly the
+//! canvas rows; the SVG is
 //! well-formed XML whose polyline points map back to the data values.
 
 mod plot_support;
 
-use plot_support::{decode, parse_xml};
+use plot_support::{decode, inflate, parse_xml};
 use talus::output::plot::figure::PALETTE;
+use talus::output::plot::png;
 use talus::output::plot::raster::Canvas;
 use talus::output::plot::{Figure, Mark, Rgb};
 
@@ -60,13 +62,30 @@ fn png_inflates_to_the_canvas_rows() {
 }
 
 #[test]
-fn a_large_image_spans_several_stored_blocks() {
-    // 300 x 300 RGB rows are 270,300 bytes: five stored blocks.
+fn both_block_kinds_inflate_to_the_data() {
+    // 300 x 300 RGB rows are 270,300 bytes: five stored blocks, or one
+    // fixed-code block of long matches.
     let mut c = Canvas::new(300, 300, Rgb(10, 20, 30));
     c.set(299, 299, Rgb(1, 2, 3));
-    let png = decode(&c.png().expect("png")).expect("valid PNG");
+    let bytes = c.png().expect("png");
+    let png = decode(&bytes).expect("valid PNG");
     assert_eq!(png.rgb, c.pixels());
     assert_eq!(&png.rgb[png.rgb.len() - 3..], &[1, 2, 3]);
+    // A uniform image compresses ~ 258 / 2 bytes per 16-bit copy: the
+    // whole file is under 3 kB.
+    assert!(bytes.len() < 3000, "{}", bytes.len());
+    let data: Vec<u8> = (0..200_000u32)
+        .map(|k| (k % 251) as u8 ^ (k / 7000) as u8)
+        .collect();
+    assert_eq!(inflate(&png::zlib_stored(&data)).expect("stored"), data);
+    assert_eq!(inflate(&png::zlib(&data)).expect("fixed"), data);
+    // Every match length 3..=258 and distances up to the 32 kB window.
+    let mut varied = Vec::new();
+    for len in 3..=258usize {
+        varied.extend((0..len).map(|k| (k * 31 % 256) as u8));
+        varied.extend(std::iter::repeat_n((len % 256) as u8, len));
+    }
+    assert_eq!(inflate(&png::zlib(&varied)).expect("varied"), varied);
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! Independent readers for the figures talus writes: a PNG decoder for
-//! stored-block zlib streams (signature, chunk CRCs, Adler-32, filter-0
-//! rows) and a small XML well-formedness parser for SVG. Written here,
+//! zlib streams of stored and fixed-Huffman deflate blocks (signature,
+//! chunk CRCs, Adler-32, filter-0 rows) and a small XML well-formedness parser for SVG. Written here,
 //! from the PNG and XML specifications, so that the tests do not trust
 //! the encoder they check.
 
@@ -43,30 +43,135 @@ fn be32(b: &[u8]) -> u32 {
     u32::from_be_bytes([b[0], b[1], b[2], b[3]])
 }
 
-/// Inflates a zlib stream made only of stored blocks.
-fn inflate_stored(z: &[u8]) -> Result<Vec<u8>, String> {
+/// Reads a deflate stream least significant bit first.
+struct Bits<'a> {
+    data: &'a [u8],
+    pos: usize,
+}
+
+impl Bits<'_> {
+    fn bit(&mut self) -> Result<u32, String> {
+        let byte = *self
+            .data
+            .get(self.pos / 8)
+            .ok_or("deflate stream ends early")?;
+        let b = (byte >> (self.pos % 8)) & 1;
+        self.pos += 1;
+        Ok(b as u32)
+    }
+
+    /// `n` bits as a number, first bit least significant (extra bits).
+    fn number(&mut self, n: u32) -> Result<u32, String> {
+        let mut v = 0;
+        for k in 0..n {
+            v |= self.bit()? << k;
+        }
+        Ok(v)
+    }
+
+    /// `n` bits of a Huffman code, first bit most significant.
+    fn code(&mut self, n: u32) -> Result<u32, String> {
+        let mut v = 0;
+        for _ in 0..n {
+            v = v << 1 | self.bit()?;
+        }
+        Ok(v)
+    }
+
+    /// A literal/length symbol of the fixed code (RFC 1951, 3.2.6).
+    fn fixed_symbol(&mut self) -> Result<u32, String> {
+        let c7 = self.code(7)?;
+        if c7 <= 0b001_0111 {
+            return Ok(256 + c7);
+        }
+        let c8 = c7 << 1 | self.bit()?;
+        match c8 {
+            0x30..=0xBF => Ok(c8 - 0x30),
+            0xC0..=0xC7 => Ok(280 + c8 - 0xC0),
+            _ => Ok(144 + (c8 << 1 | self.bit()?) - 0x190),
+        }
+    }
+}
+
+/// Length of length symbol `sym` (257..=285), reading its extra bits.
+fn length(bits: &mut Bits, sym: u32) -> Result<usize, String> {
+    let s = (sym - 257) as usize;
+    match s {
+        0..=7 => Ok(3 + s),
+        28 => Ok(258),
+        8..=27 => {
+            let extra = (s / 4 - 1) as u32;
+            let base = 3 + (4 << extra) + (s % 4) * (1 << extra);
+            Ok(base + bits.number(extra)? as usize)
+        }
+        _ => Err(format!("bad length symbol {sym}")),
+    }
+}
+
+/// Distance of distance code `d` (0..=29), reading its extra bits.
+fn distance(bits: &mut Bits, d: u32) -> Result<usize, String> {
+    let d = d as usize;
+    match d {
+        0..=3 => Ok(1 + d),
+        4..=29 => {
+            let extra = (d / 2 - 1) as u32;
+            let base = 1 + (2 << extra) + (d % 2) * (1 << extra);
+            Ok(base + bits.number(extra)? as usize)
+        }
+        _ => Err(format!("bad distance code {d}")),
+    }
+}
+
+/// Inflates a zlib stream of stored and fixed-Huffman blocks (the two
+/// kinds talus writes) and checks its Adler-32.
+pub fn inflate(z: &[u8]) -> Result<Vec<u8>, String> {
     if z.len() < 6 || (u16::from(z[0]) << 8 | u16::from(z[1])) % 31 != 0 || z[0] & 0x0F != 8 {
         return Err("bad zlib header".into());
     }
-    let mut out = Vec::new();
-    let mut at = 2;
+    let mut bits = Bits {
+        data: &z[2..],
+        pos: 0,
+    };
+    let mut out: Vec<u8> = Vec::new();
     loop {
-        let head = *z.get(at).ok_or("truncated block header")?;
-        if (head >> 1) & 3 != 0 {
-            return Err(format!("block type {} is not stored", (head >> 1) & 3));
+        let last = bits.bit()? == 1;
+        match bits.number(2)? {
+            0 => {
+                let at = bits.pos.div_ceil(8);
+                let b = &bits.data[at..];
+                let len = u16::from_le_bytes([b[0], b[1]]);
+                let nlen = u16::from_le_bytes([b[2], b[3]]);
+                if len != !nlen {
+                    return Err("LEN and NLEN disagree".into());
+                }
+                out.extend_from_slice(b.get(4..4 + len as usize).ok_or("truncated stored block")?);
+                bits.pos = 8 * (at + 4 + len as usize);
+            }
+            1 => loop {
+                let sym = bits.fixed_symbol()?;
+                match sym {
+                    0..=255 => out.push(sym as u8),
+                    256 => break,
+                    _ => {
+                        let len = length(&mut bits, sym)?;
+                        let d = bits.code(5)?;
+                        let dist = distance(&mut bits, d)?;
+                        if dist > out.len() {
+                            return Err(format!("distance {dist} before the start"));
+                        }
+                        for _ in 0..len {
+                            out.push(out[out.len() - dist]);
+                        }
+                    }
+                }
+            },
+            t => return Err(format!("block type {t} (talus writes 0 and 1 only)")),
         }
-        let len = u16::from_le_bytes([z[at + 1], z[at + 2]]);
-        let nlen = u16::from_le_bytes([z[at + 3], z[at + 4]]);
-        if len != !nlen {
-            return Err("LEN and NLEN disagree".into());
-        }
-        at += 5;
-        out.extend_from_slice(z.get(at..at + len as usize).ok_or("truncated block")?);
-        at += len as usize;
-        if head & 1 == 1 {
+        if last {
             break;
         }
     }
+    let at = 2 + bits.pos.div_ceil(8);
     let check = z.get(at..at + 4).ok_or("no Adler-32")?;
     if be32(check) != adler32(&out) {
         return Err("Adler-32 mismatch".into());
@@ -112,7 +217,7 @@ pub fn decode(bytes: &[u8]) -> Result<Png, String> {
             &ihdr[8..13]
         ));
     }
-    let raw = inflate_stored(&idat)?;
+    let raw = inflate(&idat)?;
     if raw.len() != height * (3 * width + 1) {
         return Err(format!(
             "{} bytes of rows for {width} x {height}",

@@ -1,7 +1,9 @@
 //! A minimal PNG encoder: 8-bit RGB, no interlace, filter 0 on every row,
-//! the image data in a zlib stream of stored (uncompressed) deflate blocks
-//! (RFC 1950, RFC 1951 section 3.2.4; PNG specification, ISO/IEC 15948).
-//! Figures are small, so the files stay small enough without compression.
+//! the image data in a zlib stream (RFC 1950) of one deflate block with the
+//! fixed Huffman codes and greedy LZ77 matches (RFC 1951 sections 3.2.5 and
+//! 3.2.6), or of stored blocks (section 3.2.4) when that is shorter (PNG
+//! specification, ISO/IEC 15948). Figures are mostly runs of one colour,
+//! which the matches shrink some hundredfold.
 
 /// The eight bytes every PNG file starts with.
 pub const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
@@ -62,6 +64,149 @@ pub fn zlib_stored(data: &[u8]) -> Vec<u8> {
     out
 }
 
+/// Base match length of length symbols 257..=285 (RFC 1951, 3.2.5).
+const LENGTH_BASE: [u16; 29] = [
+    3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131,
+    163, 195, 227, 258,
+];
+/// Extra bits of length symbols 257..=285.
+const LENGTH_EXTRA: [u8; 29] = [
+    0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
+];
+/// Base distance of distance codes 0..=29.
+const DIST_BASE: [u16; 30] = [
+    1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537,
+    2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577,
+];
+/// Extra bits of distance codes 0..=29.
+const DIST_EXTRA: [u8; 30] = [
+    0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13,
+    13,
+];
+/// Longest match and farthest distance deflate allows.
+const MAX_MATCH: usize = 258;
+const WINDOW: usize = 32_768;
+
+/// Bits packed least significant first, as deflate streams are.
+struct BitWriter {
+    out: Vec<u8>,
+    acc: u64,
+    n: u32,
+}
+
+impl BitWriter {
+    fn bits(&mut self, value: u32, count: u32) {
+        self.acc |= u64::from(value) << self.n;
+        self.n += count;
+        while self.n >= 8 {
+            self.out.push(self.acc as u8);
+            self.acc >>= 8;
+            self.n -= 8;
+        }
+    }
+
+    /// A Huffman code: sent most significant bit first.
+    fn code(&mut self, code: u32, len: u32) {
+        self.bits(code.reverse_bits() >> (32 - len), len);
+    }
+
+    fn finish(mut self) -> Vec<u8> {
+        if self.n > 0 {
+            self.out.push(self.acc as u8);
+        }
+        self.out
+    }
+
+    /// Literal/length symbol `sym` with the fixed code (RFC 1951, 3.2.6).
+    fn symbol(&mut self, sym: u16) {
+        let s = u32::from(sym);
+        match sym {
+            0..=143 => self.code(0x30 + s, 8),
+            144..=255 => self.code(0x190 + s - 144, 9),
+            256..=279 => self.code(s - 256, 7),
+            _ => self.code(0xC0 + s - 280, 8),
+        }
+    }
+
+    fn copy(&mut self, len: usize, dist: usize) {
+        let l = LENGTH_BASE
+            .iter()
+            .rposition(|&b| usize::from(b) <= len)
+            .unwrap_or(0);
+        self.symbol(257 + l as u16);
+        let extra = len - usize::from(LENGTH_BASE[l]);
+        self.bits(extra as u32, u32::from(LENGTH_EXTRA[l]));
+        let d = DIST_BASE
+            .iter()
+            .rposition(|&b| usize::from(b) <= dist)
+            .unwrap_or(0);
+        self.code(d as u32, 5);
+        let extra = dist - usize::from(DIST_BASE[d]);
+        self.bits(extra as u32, u32::from(DIST_EXTRA[d]));
+    }
+}
+
+/// `data` as one final deflate block with the fixed Huffman codes: greedy
+/// LZ77 with one candidate per 3-byte hash (the latest position).
+pub fn deflate_fixed(data: &[u8]) -> Vec<u8> {
+    const HASH_BITS: u32 = 15;
+    let hash = |i: usize| {
+        let v = u32::from(data[i]) << 16 | u32::from(data[i + 1]) << 8 | u32::from(data[i + 2]);
+        (v.wrapping_mul(2_654_435_761) >> (32 - HASH_BITS)) as usize
+    };
+    let mut head = vec![usize::MAX; 1 << HASH_BITS];
+    let mut w = BitWriter {
+        out: Vec::with_capacity(data.len() / 8 + 16),
+        acc: 0,
+        n: 0,
+    };
+    w.bits(1, 1); // BFINAL
+    w.bits(1, 2); // BTYPE = 01, fixed Huffman codes
+    let mut i = 0;
+    while i < data.len() {
+        let mut len = 0;
+        let mut dist = 0;
+        if i + 3 <= data.len() {
+            let h = hash(i);
+            let cand = head[h];
+            head[h] = i;
+            if cand != usize::MAX && i - cand <= WINDOW {
+                let limit = (data.len() - i).min(MAX_MATCH);
+                while len < limit && data[cand + len] == data[i + len] {
+                    len += 1;
+                }
+                dist = i - cand;
+            }
+        }
+        if len >= 3 {
+            w.copy(len, dist);
+            for j in i + 1..(i + len).min(data.len().saturating_sub(2)) {
+                head[hash(j)] = j;
+            }
+            i += len;
+        } else {
+            w.symbol(u16::from(data[i]));
+            i += 1;
+        }
+    }
+    w.symbol(256);
+    w.finish()
+}
+
+/// `data` as a zlib stream: the fixed-code block of [`deflate_fixed`], or
+/// stored blocks ([`zlib_stored`]) if those are shorter.
+pub fn zlib(data: &[u8]) -> Vec<u8> {
+    let mut out = vec![0x78, 0x01];
+    out.extend(deflate_fixed(data));
+    out.extend_from_slice(&adler32(data).to_be_bytes());
+    let stored = zlib_stored(data);
+    if stored.len() < out.len() {
+        stored
+    } else {
+        out
+    }
+}
+
 fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
     out.extend_from_slice(&(data.len() as u32).to_be_bytes());
     let start = out.len();
@@ -93,7 +238,7 @@ pub fn encode_rgb(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String
     ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
     let mut out = SIGNATURE.to_vec();
     chunk(&mut out, b"IHDR", &ihdr);
-    chunk(&mut out, b"IDAT", &zlib_stored(&raw));
+    chunk(&mut out, b"IDAT", &zlib(&raw));
     chunk(&mut out, b"IEND", &[]);
     Ok(out)
 }
@@ -135,5 +280,27 @@ mod tests {
             [0x78, 0x01, 1, 0, 0, 0xFF, 0xFF, 0, 0, 0, 1]
         );
         assert!(encode_rgb(2, 2, &[0; 11]).is_err());
+    }
+
+    #[test]
+    fn fixed_codes_of_a_short_input() {
+        // "a" then end of block: 1 (BFINAL), 01 (fixed, LSB first: 1, 0),
+        // 'a' = 0x30 + 97 = 0x91 in 8 bits MSB first, 256 = 0000000.
+        // Bits in stream order: 1 1 0 | 1 0 0 1 0 0 0 1 | 0 0 0 0 0 0 0.
+        assert_eq!(deflate_fixed(b"a"), [0x4B, 0x04, 0x00]);
+        // A run: literal 'x', then a copy of length 9 at distance 1.
+        let run = deflate_fixed(&[b'x'; 10]);
+        assert!(run.len() < 10, "{run:?}");
+        // xorshift64 bytes have no repeats to find: zlib stores them.
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let noise: Vec<u8> = (0..1000)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 32) as u8
+            })
+            .collect();
+        assert_eq!(zlib(&noise), zlib_stored(&noise));
     }
 }
