@@ -35,6 +35,11 @@ type DumpFrame = (f64, Vec<Vector3<f64>>, Vec<Vector3<f64>>);
 /// Writes frames `(time, positions, velocities)` of group `group` as the
 /// H5MD file `name` in the test's directory.
 fn write_dump(name: &str, group: &str, frames: &[DumpFrame]) -> PathBuf {
+    write_dump_dim(name, group, frames, 3)
+}
+
+/// As [`write_dump`], with vectors of `dimension` components (2: x, y).
+fn write_dump_dim(name: &str, group: &str, frames: &[DumpFrame], dimension: usize) -> PathBuf {
     let path = dir().join(name);
     let _files = HDF5_FILES.lock().unwrap_or_else(|e| e.into_inner());
     let mut w = H5mdWriter::create(&path, group, H5mdOptions::default()).expect("writer");
@@ -45,7 +50,7 @@ fn write_dump(name: &str, group: &str, frames: &[DumpFrame]) -> PathBuf {
         let frame = Frame {
             step: 100 * k as i64,
             time: *time,
-            dimension: 3,
+            dimension,
             sim_box: FrameBox {
                 lo: [-0.05, 0.0, -0.05],
                 edges: [1.0, 0.02, 1.0],
@@ -166,6 +171,8 @@ fn deposit_json_text_and_csv() {
     assert_eq!(field(&json, "particles"), (N * (N + 1) + 3) as f64);
     assert_eq!(field(&json, "ignored"), 3.0);
     assert!((field(&json, "bin_m") - DX).abs() < 1e-15);
+    // Two rows across y: n_min = max(1, 2 / 2) = 1 (DepositParams::for_dump).
+    assert_eq!(field(&json, "n_min"), 1.0);
     // Frame 0, measured from a back wall at x = -0.005: the column's front
     // particle is at 9.5 dx, so the runout is 0.1; its top at 20.5 dx
     // (420 + 3 particles in 10 x 2 columns: 21 full layers, 3 more).
@@ -189,6 +196,29 @@ fn deposit_json_text_and_csv() {
     assert_eq!(
         rows[1].split(',').nth(5).map(|v| v.parse::<f64>().unwrap()),
         Some(0.195)
+    );
+}
+
+#[test]
+fn a_2d_dump_measures_up_along_y() {
+    // The triangle in the x-y plane (one row, y up): the same runout and
+    // height, 0.195 m; n_min = 1 in 2-D.
+    let x: Vec<Vector3<f64>> = triangle()
+        .into_iter()
+        .filter(|p| p.y < DX)
+        .map(|p| Vector3::new(p.x, p.z, 0.0))
+        .collect();
+    let n = x.len();
+    let v = vec![Vector3::zeros(); n];
+    let path = write_dump_dim("flat.h5", "all", &[(0.1, x, v)], 2);
+    let json = ok(&["deposit", path.to_str().unwrap(), "--json"]);
+    assert!((field(&json, "runout_m") - 0.195).abs() < 1e-15, "{json}");
+    assert!((field(&json, "height_m") - 0.195).abs() < 1e-15, "{json}");
+    assert_eq!(field(&json, "n_min"), 1.0);
+    // One row of the triangle (210) and the three flung particles.
+    assert_eq!(
+        (field(&json, "particles"), field(&json, "ignored")),
+        (213.0, 3.0)
     );
 }
 
