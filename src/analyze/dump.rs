@@ -7,7 +7,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use super::options::{FrameSel, Options};
+use super::options::{verb_error, FrameSel, Options, Verb};
 use crate::analysis::spacing::median_nn_distance;
 use crate::input::diagnostics::Diagnostic;
 
@@ -31,7 +31,7 @@ pub struct Dump {
     pub steps: Vec<i64>,
     /// Components of the stored vectors (2 or 3).
     pub dimension: usize,
-    command: String,
+    verb: Verb,
 }
 
 /// Positions of one frame.
@@ -127,7 +127,7 @@ impl Dump {
             times,
             steps,
             dimension,
-            command: o.command(),
+            verb: o.verb,
         })
     }
 
@@ -137,9 +137,7 @@ impl Dump {
     }
 
     fn error(&self, message: String) -> Diagnostic {
-        Diagnostic::new(message)
-            .in_command(&self.command)
-            .hint(format!("talus {} -h shows the options", self.command))
+        verb_error(self.verb, message)
     }
 
     /// The frame index `sel` names; an index past the end is an error.

@@ -195,11 +195,6 @@ impl Options {
         }
     }
 
-    /// `analyze VERB`, the command name in diagnostics.
-    pub fn command(&self) -> String {
-        format!("analyze {}", self.verb.name())
-    }
-
     /// A diagnostic of this verb with the standard hint.
     pub fn error(&self, message: impl Into<String>) -> Diagnostic {
         verb_error(self.verb, message)
