@@ -90,7 +90,9 @@ fn dump_grains(w: &mut talus::output::h5md::H5mdWriter, system: &System) -> Resu
     let x: Vec<Vector3<f64>> = grains.iter().map(|&i| a.x[i]).collect();
     let v: Vec<Vector3<f64>> = grains.iter().map(|&i| a.v[i]).collect();
     let d = system.domain.as_ref().ok_or("no box")?;
-    let periodic = d.periodicity().map(|p| if p { B::Periodic } else { B::NonPeriodic });
+    let periodic = d
+        .periodicity()
+        .map(|p| if p { B::Periodic } else { B::NonPeriodic });
     w.append_frame(&Frame {
         step: system.step as i64,
         time: system.time,
