@@ -13,9 +13,11 @@ const MU_B: f64 = 0.2;
 const MU_BLOCK: f64 = 1.0;
 
 /// Mean velocity along the slope of a 6 x 4 x 6-particle slab (periodic in
-/// x and y, so it is an infinite block) on three wall layers, at 0.3 s and
-/// 0.6 s after gravity is tilted to `theta` degrees (fix gravity chute).
-fn slide(theta: f64) -> (f64, f64) {
+/// x and y, so it is an infinite block) on three wall layers, at `t1` and
+/// `t2` after gravity is tilted to `theta` degrees (fix gravity chute),
+/// with the wall keywords `wall_kw` added to the wall's `pair_coeff`:
+/// `(v(t1), (v(t2) - v(t1))/(t2 - t1))`.
+fn slide_between(theta: f64, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
     let (lx, ly) = (6.0 * DX, 4.0 * DX);
     let (mut sim, _) = new_sim(
         [0.0, 0.0, -0.04],
@@ -49,7 +51,7 @@ fn slide(theta: f64) -> (f64, f64) {
         &format!(
             "pair_style sph/granular 0.012\n\
              pair_coeff * * rho0 1550 kappa 1e5 mu_s {MU_BLOCK}\n\
-             pair_coeff 2 2 wall yes mu_b {MU_B} mode slip\n\
+             pair_coeff 2 2 wall yes mu_b {MU_B} mode slip {wall_kw}\n\
              neighbor 0.003 bin\n\
              fix w wall sph/wall floor\n\
              fix g block gravity {G} chute {theta}\n\
@@ -60,18 +62,23 @@ fn slide(theta: f64) -> (f64, f64) {
     .unwrap();
     let mean_vx = |sim: &mut talus::simulation::Simulation, until: f64| {
         while sim.system.time < until {
-            script(sim, "run 50 pre no post no\n").unwrap();
+            script(sim, "run 10 pre no post no\n").unwrap();
         }
         let a = &sim.system.atoms;
         let block: Vec<usize> = (0..a.nlocal).filter(|&i| a.kind[i] == 1).collect();
         block.iter().map(|&i| a.v[i].x).sum::<f64>() / block.len() as f64
     };
-    let v1 = mean_vx(&mut sim, 0.3);
+    let v1 = mean_vx(&mut sim, t1);
     let t1 = sim.system.time;
-    let v2 = mean_vx(&mut sim, 0.6);
+    let v2 = mean_vx(&mut sim, t2);
     let t2 = sim.system.time;
-    eprintln!("theta {theta}: v({t1:.3}) = {v1:.4}, v({t2:.3}) = {v2:.4} m/s");
+    eprintln!("theta {theta} {wall_kw}: v({t1:.3}) = {v1:.4}, v({t2:.3}) = {v2:.4} m/s");
     (v1, (v2 - v1) / (t2 - t1))
+}
+
+/// [`slide_between`] 0.3 s and 0.6 s, with the default wall-pair rule.
+fn slide(theta: f64) -> (f64, f64) {
+    slide_between(theta, "", 0.3, 0.6)
 }
 
 #[test]
@@ -79,7 +86,7 @@ fn block_slides_only_when_tan_theta_exceeds_mu_b() {
     let rad = |deg: f64| deg.to_radians();
     // tan(8 deg) = 0.14 < mu_b: the impulsive start (gravity at t = 0 on an
     // uncompressed block) makes it creep a few cm, then friction stops it.
-    // Measured: v(0.3 s) = 0.10 m/s, v(0.6 s) = 0.025 m/s (free sliding
+    // Measured: v(0.3 s) = 0.104 m/s, v(0.6 s) = 0.026 m/s (free sliding
     // would reach g sin(8 deg) t = 0.82 m/s), decelerating at -0.26 m/s^2.
     let (v, a) = slide(8.0);
     assert!(a < 0.0, "the block still accelerates at 8 deg: {a} m/s^2");
@@ -90,8 +97,8 @@ fn block_slides_only_when_tan_theta_exceeds_mu_b() {
     );
 
     // tan(35 deg) = 0.70 > mu_b: it accelerates steadily. Coulomb sliding on
-    // mu_b would give g (sin - mu_b cos) = 4.0 m/s^2; measured 2.1 m/s^2, an
-    // effective basal friction of 0.44: the symmetric pair term of Eq. 15
+    // mu_b would give g (sin - mu_b cos) = 4.0 m/s^2; measured 2.17 m/s^2, an
+    // effective basal friction of 0.43: the symmetric pair term of Eq. 15
     // sums the wall's stress (limited by mu_b p) with the interior particle's
     // own (up to mu_s p), so the traction at a frictional-slip wall lies
     // between mu_b p and mu_s p (docs/theory.md, 3.4).
@@ -107,4 +114,33 @@ fn block_slides_only_when_tan_theta_exceeds_mu_b() {
         mu_eff > MU_B - 0.02 && mu_eff < 0.5 * (MU_B + MU_BLOCK),
         "effective friction {mu_eff}"
     );
+}
+
+/// `wall_pair wall` (docs/theory.md, 3.4, "Wall-pair stress rule"): both
+/// sides of an interior-wall pair present the wall's frictional stress, so
+/// the total traction the wall exerts on the block is Coulomb friction
+/// with `mu_b` while the block slides.
+#[test]
+fn wall_pair_rule_gives_coulomb_sliding_on_mu_b() {
+    let rad = 35f64.to_radians();
+    let coulomb = G * (rad.sin() - MU_B * rad.cos());
+    // 35 deg, over 0.05-0.2 s (v from 0.16 to 0.82 m/s). Later (about
+    // 0.26 s) the layer-by-layer odd-even mode of the block (docs/theory.md,
+    // 3.4) breaks its lattice up and the mean no longer measures the
+    // basal friction. Measured 4.09 m/s^2 against 4.02 (mu_eff 0.191);
+    // the default rule gives 1.91 over the same window (mu_eff 0.46).
+    // Tolerance 5 %: the bottom layer's strain rate is not pure shear
+    // (the start-up bounce adds normal components to D, which take a
+    // share of |D| and so of the friction), and the block is six layers
+    // of discrete particles passing over the wall lattice.
+    let (_, a) = slide_between(35.0, "wall_pair wall", 0.05, 0.2);
+    let mu_eff = (rad.sin() - a / G) / rad.cos();
+    eprintln!("wall_pair wall, 35 deg: {a:.3} m/s^2, Coulomb {coulomb:.3}, mu_eff {mu_eff:.3}");
+    assert!(
+        (a - coulomb).abs() < 0.05 * coulomb,
+        "acceleration {a} m/s^2 vs Coulomb {coulomb}"
+    );
+    let (_, a_sum) = slide_between(35.0, "wall_pair sum", 0.05, 0.2);
+    eprintln!("wall_pair sum, 35 deg: {a_sum:.3} m/s^2");
+    assert!(a_sum < 0.7 * coulomb, "default rule: {a_sum} m/s^2");
 }

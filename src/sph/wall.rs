@@ -45,14 +45,31 @@ pub enum WallStressMode {
     Weighted(f64),
 }
 
+/// Which stresses the bracket of Eq. 15 holds for an interior-wall pair
+/// (`docs/theory.md`, 3.4, "Wall-pair stress rule").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallPairRule {
+    /// `sigma_a^w/rho_a^2 + sigma_b/rho_b^2`: both sides present the wall
+    /// mode's stress, the interior side at its own pressure `p_a`, the wall
+    /// side at the wall particle's `p_b`. A frictional-slip wall then
+    /// transmits Coulomb friction `mu_b` while it slides.
+    Wall,
+    /// `sigma_a/rho_a^2 + sigma_b/rho_b^2` with the interior particle's own
+    /// stress, Eq. 15 read literally (the default): the basal friction
+    /// lies between `mu_b` and the interior friction.
+    Sum,
+}
+
 /// A wall: its stress mode, the material it presents (wall EOS with lower
-/// `rho0`, wall friction law `mu_b`, see [`Material::for_wall`]) and
-/// `chi_max`.
+/// `rho0`, wall friction law `mu_b`, see [`Material::for_wall`]),
+/// `chi_max` and the wall-pair rule ([`WallPairRule::Sum`] unless
+/// [`Wall::with_pair_rule`] says otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wall {
     mode: WallStressMode,
     material: Material,
     chi_max: f64,
+    pair_rule: WallPairRule,
 }
 
 impl Wall {
@@ -74,7 +91,18 @@ impl Wall {
             mode,
             material,
             chi_max,
+            pair_rule: WallPairRule::Sum,
         })
+    }
+
+    /// The same wall with another wall-pair rule.
+    pub fn with_pair_rule(self, pair_rule: WallPairRule) -> Self {
+        Self { pair_rule, ..self }
+    }
+
+    /// The wall-pair rule.
+    pub fn pair_rule(&self) -> WallPairRule {
+        self.pair_rule
     }
 
     /// The stress mode.
@@ -121,22 +149,79 @@ impl Wall {
         }
     }
 
-    /// [`Wall::stress_seen`] on six components, with the wall particle's
-    /// pressure `p_b` given (the wall EOS at `rho_b`, which the pair style
-    /// has computed once per wall particle) and `d_a` the upper triangle of
-    /// `strain_a.tensor`. The same operations, so the same numbers.
+    /// The two stresses of an interior-wall pair in the bracket of Eq. 15,
+    /// `(sigma_a^w, sigma_b)`: `sigma_b` is [`Wall::stress_seen`]; with
+    /// [`WallPairRule::Wall`] `sigma_a^w` is the same mode's stress at the
+    /// interior particle's own pressure `p_a` (for no slip, `sigma_a`), with
+    /// [`WallPairRule::Sum`] it is `sigma_a`.
+    pub fn pair_stresses(
+        &self,
+        sigma_a: &Matrix3<f64>,
+        p_a: f64,
+        rho_b: f64,
+        strain_a: &StrainRate,
+    ) -> (Matrix3<f64>, Matrix3<f64>) {
+        let sigma_b = self.stress_seen(sigma_a, rho_b, strain_a);
+        let sigma_aw = match self.pair_rule {
+            WallPairRule::Sum => *sigma_a,
+            WallPairRule::Wall => {
+                let m = &self.material;
+                let mu = m.friction().mu(strain_a.trace, strain_a.norm);
+                let frictional = || {
+                    super::stress::granular_stress(
+                        p_a,
+                        mu,
+                        m.cohesion(),
+                        &strain_a.tensor,
+                        strain_a.norm,
+                        m.eps(),
+                    )
+                };
+                match self.mode {
+                    WallStressMode::NoSlip => *sigma_a,
+                    WallStressMode::FrictionalSlip => frictional(),
+                    WallStressMode::Weighted(w) => sigma_a * w + frictional() * (1.0 - w),
+                }
+            }
+        };
+        (sigma_aw, sigma_b)
+    }
+
+    /// The interior side `sigma_a^w` of [`Wall::pair_stresses`] on six
+    /// components (`p_a` the interior particle's pressure): the same
+    /// operations, so the same numbers. The pair style evaluates it once
+    /// per interior particle and wall type.
+    #[inline]
+    pub fn interior_side_sym(
+        &self,
+        sigma_a: &Sym3,
+        p_a: f64,
+        strain_a: &StrainRate,
+        d_a: &Sym3,
+    ) -> Sym3 {
+        match self.pair_rule {
+            WallPairRule::Sum => *sigma_a,
+            WallPairRule::Wall => self.stress_seen_sym(sigma_a, p_a, strain_a, d_a),
+        }
+    }
+
+    /// [`Wall::stress_seen`] on six components, with the pressure `p` given
+    /// (for the wall side the wall EOS at `rho_b`, which the pair style has
+    /// computed once per wall particle; [`Wall::interior_side_sym`] passes
+    /// `p_a`) and `d_a` the upper triangle of `strain_a.tensor`. The same
+    /// operations, so the same numbers.
     #[inline]
     pub fn stress_seen_sym(
         &self,
         sigma_a: &Sym3,
-        p_b: f64,
+        p: f64,
         strain_a: &StrainRate,
         d_a: &Sym3,
     ) -> Sym3 {
         let frictional = || {
             let m = &self.material;
             let mu = m.friction().mu(strain_a.trace, strain_a.norm);
-            granular_stress_sym(p_b, mu, m.cohesion(), d_a, strain_a.norm, m.eps())
+            granular_stress_sym(p, mu, m.cohesion(), d_a, strain_a.norm, m.eps())
         };
         match self.mode {
             WallStressMode::NoSlip => *sigma_a,
@@ -236,6 +321,53 @@ mod tests {
                 &Sym3::from_upper(&s.tensor),
             );
             assert_eq!(sym.to_matrix(), full, "{mode:?}");
+        }
+    }
+
+    #[test]
+    fn wall_pair_rule_stresses() {
+        // Wall rule, frictional slip: the interior side is Eq. 2 with mu_b
+        // at p_a, so the pair's shear over its pressure sum is mu_b |D|/(|D|
+        // + eps) exactly as for the wall side; Sum keeps sigma_a; no slip
+        // gives (sigma_a, sigma_a) under both rules.
+        let s = shear(2.0);
+        let sigma_a = Matrix3::new(-900.0, 0.0, 400.0, 0.0, -900.0, 0.0, 400.0, 0.0, -900.0);
+        let (p_a, rho_b) = (900.0, 1560.0);
+        let w = wall(WallStressMode::FrictionalSlip).with_pair_rule(WallPairRule::Wall);
+        assert_eq!(w.pair_rule(), WallPairRule::Wall);
+        let (aw, b) = w.pair_stresses(&sigma_a, p_a, rho_b, &s);
+        assert_eq!(b, w.stress_seen(&sigma_a, rho_b, &s));
+        let ratio = 0.18 * 2.0 / (2.0 + 1.44e-6);
+        assert_eq!(aw[(1, 1)], -p_a);
+        assert!((aw[(0, 2)] - ratio * p_a).abs() < 1e-12 * p_a);
+        let (sum_a, _) = w
+            .with_pair_rule(WallPairRule::Sum)
+            .pair_stresses(&sigma_a, p_a, rho_b, &s);
+        assert_eq!(sum_a, sigma_a);
+        for rule in [WallPairRule::Wall, WallPairRule::Sum] {
+            let ns = wall(WallStressMode::NoSlip).with_pair_rule(rule);
+            assert_eq!(
+                ns.pair_stresses(&sigma_a, p_a, rho_b, &s),
+                (sigma_a, sigma_a)
+            );
+        }
+        // The six-component interior side is the same numbers.
+        for mode in [
+            WallStressMode::NoSlip,
+            WallStressMode::FrictionalSlip,
+            WallStressMode::Weighted(0.25),
+        ] {
+            for rule in [WallPairRule::Wall, WallPairRule::Sum] {
+                let w = wall(mode).with_pair_rule(rule);
+                let (full, _) = w.pair_stresses(&sigma_a, p_a, rho_b, &s);
+                let sym = w.interior_side_sym(
+                    &Sym3::from_upper(&sigma_a),
+                    p_a,
+                    &s,
+                    &Sym3::from_upper(&s.tensor),
+                );
+                assert_eq!(sym.to_matrix(), full, "{mode:?} {rule:?}");
+            }
         }
     }
 

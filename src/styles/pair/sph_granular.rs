@@ -35,7 +35,8 @@ use crate::sph::{
     add_velocity_gradient_term, default_epsilon, granular_stress, momentum_pair_term_sym,
     shepard_density_from_sum, summation_density, ArtificialViscosity, CubicSpline, Dimension,
     FrictionLaw, GranularEos, Kernel, Material, StrainRate, Sym3, TimestepLimits, Wall,
-    WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX, DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
+    WallPairRule, WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX, DEFAULT_ETA,
+    DEFAULT_WALL_RHO0_FACTOR,
 };
 use crate::system::atoms::Atoms;
 use crate::system::region::Region;
@@ -94,6 +95,9 @@ pub struct TypeCoeffs {
     pub rho0_factor: Option<f64>,
     /// `chi_max` (default 1.5).
     pub chi_max: Option<f64>,
+    /// `wall_pair wall|sum` (default sum): the stresses of interior-wall
+    /// pairs in Eq. 15.
+    pub wall_pair: Option<WallPairRule>,
 }
 
 /// What a type is once the run starts.
@@ -210,8 +214,9 @@ impl SphGranular {
             ModeSpec::Slip => WallStressMode::FrictionalSlip,
             ModeSpec::Weighted(w) => WallStressMode::Weighted(w),
         };
-        let wall =
-            Wall::new(mode, wall_material, c.chi_max.unwrap_or(DEFAULT_CHI_MAX)).map_err(err)?;
+        let wall = Wall::new(mode, wall_material, c.chi_max.unwrap_or(DEFAULT_CHI_MAX))
+            .map_err(err)?
+            .with_pair_rule(c.wall_pair.unwrap_or(WallPairRule::Sum));
         Ok(TypeModel {
             material: wall_material,
             wall: Some(wall),
@@ -272,6 +277,21 @@ impl SphGranular {
                 "dstar_b" => c.dstar_b = Some(rate(v)?),
                 "rho0_factor" => c.rho0_factor = Some(number(v, "a factor on rho0")?),
                 "chi_max" => c.chi_max = Some(number(v, "a number >= 1")?),
+                "wall_pair" => {
+                    c.wall_pair = Some(match args.get(v).copied() {
+                        Some("wall") => WallPairRule::Wall,
+                        Some("sum") => WallPairRule::Sum,
+                        Some(t) => {
+                            return Err(ArgError::new(v, format!("unknown wall-pair rule '{t}'"))
+                                .expected("wall or sum"))
+                        }
+                        None => {
+                            return Err(
+                                ArgError::new(v, "missing wall-pair rule").expected("wall or sum")
+                            )
+                        }
+                    })
+                }
                 "mode" => {
                     c.mode = Some(match args.get(v).copied() {
                         Some("noslip") => ModeSpec::NoSlip,
@@ -303,7 +323,7 @@ impl SphGranular {
                 )
                 .expected(
                     "rho0 kappa gamma mu_s mu_p dstar cohesion eta dilatancy alpha eps wall mu_b \
-                         mu_b_p dstar_b mode rho0_factor chi_max",
+                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair",
                 )),
             }
             i += 2;
@@ -946,19 +966,29 @@ impl SphGranular {
                 let (idx, dx, dy, dz, r2, kf) =
                     (&idx[..n], &dx[..n], &dy[..n], &dz[..n], &r2[..n], &kf[..n]);
                 let mut acc = Vector3::zeros();
+                // The interior side of the wall pairs (wall-pair rule,
+                // docs/theory.md 3.4) for the last wall type met: evaluated
+                // once per atom and wall type, only near a wall.
+                let mut side: (usize, Sym3) = (0, s_a);
                 for i in 0..n {
                     let b = idx[i] as usize;
                     let aux_b = &aux[b];
-                    let (vb, s_b) = if aux_b.wall {
+                    let (vb, s_aw, s_b) = if aux_b.wall {
                         let tb = kind[b] as usize;
                         let w = walls[tb].as_ref().expect("a wall particle has a wall type");
+                        if side.0 != tb {
+                            let sigma_aw =
+                                w.interior_side_sym(&sigma_a, pressure[a], &strain_a, &d_a);
+                            side = (tb, sigma_aw.div(rho_a * rho_a));
+                        }
                         let sigma_b = w.stress_seen_sym(&sigma_a, pressure[b], &strain_a, &d_a);
                         (
                             w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b]),
+                            side.1,
                             sigma_b.div(rho[b] * rho[b]),
                         )
                     } else {
-                        (vest[b], s_all[b])
+                        (vest[b], s_a, s_all[b])
                     };
                     // Eq. 17 with the mean alpha of the two types, as in
                     // the per-type-pair table built by `init`.
@@ -972,7 +1002,7 @@ impl SphGranular {
                     let pi = av.pi_branchless(aux_a.c, aux_b.c, rho_a, rho[b], vr, r2[i]);
                     let f = kf[i];
                     let g = Vector3::new(dx[i] * f, dy[i] * f, dz[i] * f);
-                    acc += momentum_pair_term_sym(mass[b], &s_a, &s_b, pi, &g);
+                    acc += momentum_pair_term_sym(mass[b], &s_aw, &s_b, pi, &g);
                 }
                 *out += acc * mass[a];
             });
