@@ -129,6 +129,9 @@ fn ex1_12_deg_creeps_steadily_at_a_rate_set_by_the_time_step() {
 /// velocity is below 1e-5 m/s. It fails with the explicit scheme (measured
 /// 7.5e-2 m/s at the paper's size; see the test above for why); kept,
 /// ignored, to document the gap. Full paper size: 10 x 5 x 15 on 5 layers.
+/// With `stress_law elastoplastic` the same layer gives 6.2e-5 m/s (rms
+/// speed 3.1e-3: elastic vibration), still above 1e-5 (docs/theory.md,
+/// "Rigid regime").
 #[test]
 #[ignore = "fails: the explicit run creeps at ~7e-2 m/s at 12 deg (chatter), not < 1e-5"]
 fn ex1_12_deg_paper_no_flow() {
@@ -193,6 +196,75 @@ fn ex1_33_deg_keeps_accelerating() {
     // Still accelerating in the last half second at more than half the
     // limit (mu <= mu_p keeps the acceleration above a_inf; the bound 0.5
     // allows for the chatter of the mean).
+    assert!(
+        a1 > 0.5 * a_inf && a2 > 0.5 * a_inf,
+        "accelerations {a1}, {a2}"
+    );
+}
+
+/// `stress_law elastoplastic` (docs/theory.md, "Rigid regime"): the layer
+/// stays at rest below the yield angle, flows steadily at 21 deg and
+/// accelerates at 33 deg. Shortened as above: 6-layer-deep layers, 4 x 4
+/// cross-section, 3 wall layers.
+const ELASTOPLASTIC: (&str, &str) = ("stress_law", "elastoplastic");
+
+/// 12 deg: after the start-up transient (gravity tilted at t = 0 on a
+/// layer with no shear stress yet; the mean peaks at ~0.1 m/s before 1 s)
+/// the stress holds the load and the layer stops. Measured mean v_x
+/// 6.3e-6 m/s at 2 s (rms speed 5.6e-4 m/s: elastic vibration that the
+/// artificial viscosity damps slowly); the viscous law creeps at 1.3e-2
+/// m/s in the same layer. Bound 1e-3 m/s: the mean of a vibrating layer
+/// at one instant is of the order of its rms speed, and 1e-3 is still 13
+/// times below the viscous creep. The paper's 1e-5 is not reached at 2 s
+/// for the 15-layer layer (2.9e-4 m/s measured, rms 4e-3): see
+/// docs/theory.md.
+#[test]
+fn ex1_elastoplastic_12_deg_stops() {
+    let (mut sim, cap) = layer(12.0, 6, &[ELASTOPLASTIC]);
+    let v1 = mean_vx_at(&mut sim, &cap, 1.0);
+    let v2 = mean_vx_at(&mut sim, &cap, 2.0);
+    eprintln!("elastoplastic 12 deg: mean vx {v1:.3e} (1 s), {v2:.3e} (2 s)");
+    assert!(v2.abs() < 1e-3, "mean vx {v2} m/s after 2 s");
+}
+
+/// 21 deg: steady flow at the continuum value, as with the viscous law
+/// (where a particle flows, the law is Eq. 2 itself). Measured 0.2889
+/// (1 s), 0.3125 (2 s), 0.3139 m/s (3 s); the viscous law gives 0.306
+/// m/s at 2 s and 0.313 at 3 s, the continuum 0.301. Tolerances as for the viscous
+/// law (5 % over the last second, 15 % against the continuum).
+#[test]
+fn ex1_elastoplastic_21_deg_flows_steadily() {
+    let (mut sim, cap) = layer(21.0, 6, &[ELASTOPLASTIC]);
+    let v: Vec<f64> = [1.0, 2.0, 3.0]
+        .iter()
+        .map(|&t| mean_vx_at(&mut sim, &cap, t))
+        .collect();
+    let steady = steady_rate(21.0).unwrap() * 0.06 / 2.0;
+    eprintln!("elastoplastic 21 deg: mean vx {v:?} at 1, 2, 3 s; continuum {steady:.4}");
+    assert!((v[2] - v[1]).abs() < 0.05 * v[2], "not steady: {v:?}");
+    assert!(
+        (v[2] / steady - 1.0).abs() < 0.15,
+        "steady mean {} vs continuum {steady}",
+        v[2]
+    );
+}
+
+/// 33 deg: no steady state, as with the viscous law. Measured mean v_x
+/// 0.940, 1.568, 2.143 m/s at 0.5, 1.0, 1.5 s: 1.26 and 1.15 m/s^2
+/// (viscous: 1.23, 1.21), above the rate-independent limit 0.76.
+#[test]
+fn ex1_elastoplastic_33_deg_keeps_accelerating() {
+    let (mut sim, cap) = layer(33.0, 6, &[ELASTOPLASTIC]);
+    let v: Vec<f64> = [0.5, 1.0, 1.5]
+        .iter()
+        .map(|&t| mean_vx_at(&mut sim, &cap, t))
+        .collect();
+    let (a1, a2) = ((v[1] - v[0]) / 0.5, (v[2] - v[1]) / 0.5);
+    let th = 33f64.to_radians();
+    let a_inf = G * (th.sin() - 0.557 * th.cos());
+    eprintln!(
+        "elastoplastic 33 deg: mean vx {v:?}; accelerations {a1:.3}, {a2:.3}; limit {a_inf:.3}"
+    );
     assert!(
         a1 > 0.5 * a_inf && a2 > 0.5 * a_inf,
         "accelerations {a1}, {a2}"

@@ -354,7 +354,7 @@ impl Engine {
             |f, ctx| f.setup_pre_force(ctx),
         );
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system)?;
+        self.compute_forces(system, 0.0)?;
         each_fix(
             &mut self.fixes,
             Hooks::NONE,
@@ -414,7 +414,7 @@ impl Engine {
     }
 
     /// Clears forces and runs the pair passes, forwarding between them.
-    fn compute_forces(&mut self, system: &mut System) -> Result<(), RunError> {
+    fn compute_forces(&mut self, system: &mut System, dt: f64) -> Result<(), RunError> {
         system
             .atoms
             .f
@@ -431,6 +431,7 @@ impl Engine {
                 walls: &self.walls,
                 dimension: system.dimension,
                 step: system.step,
+                dt,
             };
             pair.compute(k, &mut ctx)?;
             self.comm.forward(&mut system.atoms, pair.forward_after(k));
@@ -497,7 +498,9 @@ impl Engine {
             .iter()
             .fold(Fields::NONE, |acc, f| acc | f.forward_fields());
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system).map_err(|e| at_step(e, next))?;
+        let dt = system.dt;
+        self.compute_forces(system, dt)
+            .map_err(|e| at_step(e, next))?;
 
         let pair = self.pair.as_deref();
         let comm = self.comm.as_ref();

@@ -25,6 +25,10 @@ pub struct PairContext<'a> {
     pub dimension: usize,
     /// The step being computed (for messages).
     pub step: u64,
+    /// Time since the previous force evaluation: the step's `dt`, 0 for
+    /// the evaluation of a run's set-up (state with memory, such as the
+    /// `stress_law elastoplastic` stress, is not advanced then).
+    pub dt: f64,
 }
 
 /// A pair style. Its passes are gathers: each local atom sums over its

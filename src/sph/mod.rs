@@ -10,6 +10,7 @@
 pub mod creep;
 pub mod cubic_spline;
 pub mod density;
+pub mod elastoplastic;
 pub mod eos;
 pub mod error;
 pub mod friction;
@@ -28,6 +29,10 @@ pub mod wall;
 pub use creep::{inclined_layer, steady_shear, SteadyShear};
 pub use cubic_spline::CubicSpline;
 pub use density::{shepard_density, shepard_density_from_sum, summation_density};
+pub use elastoplastic::{
+    elastoplastic_stress, flowing, project_to_yield, project_to_yield_sym, stress_norm,
+    RigidRegime, DEFAULT_RIGID_STEPS,
+};
 pub use eos::{GranularEos, DEFAULT_WALL_RHO0_FACTOR};
 pub use error::ParamError;
 pub use friction::{dilatancy, steady_friction, FrictionLaw, DEFAULT_ETA};

@@ -2,6 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::elastoplastic::{flowing, project_to_yield_sym};
 use super::error::ParamError;
 use super::material::Material;
 use super::strain::StrainRate;
@@ -205,6 +206,69 @@ impl Wall {
         }
     }
 
+    /// The wall stress for an interior particle whose stress has memory
+    /// (`stress_law elastoplastic`, `gdt` = its `G dt`). Frictional slip:
+    /// if the contact flows ([`flowing`] with `a`'s `|D|` and the wall's
+    /// yield value `y = mu_b p + c`), Eq. 2 with `mu_b` as in
+    /// [`Wall::stress_seen_sym`]; otherwise it transmits the interior
+    /// particle's shear stress `tau_a = sigma_a + p_a I` up to `y`, `-p I +
+    /// tau_a min(1, y/|tau_a|)`, so a resting contact holds any load below
+    /// `y`. `p` is the wall particle's pressure (wall side) or `p_a`
+    /// (interior side of [`WallPairRule::Wall`]); no slip and weighted as
+    /// [`Wall::stress_seen`].
+    #[inline]
+    pub fn stress_seen_projected_sym(
+        &self,
+        sigma_a: &Sym3,
+        tau_a: &Sym3,
+        p: f64,
+        strain_a: &StrainRate,
+        d_a: &Sym3,
+        gdt: f64,
+    ) -> Sym3 {
+        let frictional = || {
+            let m = &self.material;
+            let mu = m.friction().mu(strain_a.trace, strain_a.norm);
+            let y = mu * p + m.cohesion();
+            if flowing(gdt, strain_a.norm, y) {
+                return granular_stress_sym(p, mu, m.cohesion(), d_a, strain_a.norm, m.eps());
+            }
+            let t = project_to_yield_sym(tau_a, y);
+            Sym3 {
+                xx: t.xx - p,
+                yy: t.yy - p,
+                zz: t.zz - p,
+                ..t
+            }
+        };
+        match self.mode {
+            WallStressMode::NoSlip => *sigma_a,
+            WallStressMode::FrictionalSlip => frictional(),
+            WallStressMode::Weighted(w) => sigma_a.blend(w, &frictional(), 1.0 - w),
+        }
+    }
+
+    /// The interior side of an interior-wall pair for a particle whose
+    /// stress has memory: [`Wall::stress_seen_projected_sym`] at `p_a`
+    /// under [`WallPairRule::Wall`], `sigma_a` under [`WallPairRule::Sum`].
+    #[inline]
+    pub fn interior_side_projected_sym(
+        &self,
+        sigma_a: &Sym3,
+        tau_a: &Sym3,
+        p_a: f64,
+        strain_a: &StrainRate,
+        d_a: &Sym3,
+        gdt: f64,
+    ) -> Sym3 {
+        match self.pair_rule {
+            WallPairRule::Sum => *sigma_a,
+            WallPairRule::Wall => {
+                self.stress_seen_projected_sym(sigma_a, tau_a, p_a, strain_a, d_a, gdt)
+            }
+        }
+    }
+
     /// [`Wall::stress_seen`] on six components, with the pressure `p` given
     /// (for the wall side the wall EOS at `rho_b`, which the pair style has
     /// computed once per wall particle; [`Wall::interior_side_sym`] passes
@@ -368,6 +432,40 @@ mod tests {
                 );
                 assert_eq!(sym.to_matrix(), full, "{mode:?} {rule:?}");
             }
+        }
+    }
+
+    #[test]
+    fn projected_wall_stress_holds_below_and_caps_at_mu_b_p() {
+        // Interior shear stress 100 Pa at p_a = 900: a slip wall with mu_b =
+        // 0.18 at p = 1000 (yield 180 Pa) transmits it unchanged; at 2000
+        // Pa of interior shear it caps at 180 Pa along tau_a.
+        let s = shear(2.0);
+        let w = wall(WallStressMode::FrictionalSlip);
+        let p_a = 900.0;
+        for (tau, expect) in [(100.0, 100.0), (2000.0, 180.0)] {
+            let mut t = Matrix3::zeros();
+            t[(0, 2)] = tau;
+            t[(2, 0)] = tau;
+            let sigma_a = t - Matrix3::identity() * p_a;
+            let (sa, ta) = (Sym3::from_upper(&sigma_a), Sym3::from_upper(&t));
+            let d = Sym3::from_upper(&s.tensor);
+            let b = w.stress_seen_projected_sym(&sa, &ta, 1000.0, &s, &d, 0.0);
+            assert!((b.xz - expect).abs() < 1e-12 * expect, "{tau}: {b:?}");
+            assert_eq!((b.xx, b.yy, b.zz), (-1000.0, -1000.0, -1000.0));
+            let ns = wall(WallStressMode::NoSlip)
+                .stress_seen_projected_sym(&sa, &ta, 1000.0, &s, &d, 0.0);
+            assert_eq!(ns, sa);
+            let sum = w.interior_side_projected_sym(&sa, &ta, p_a, &s, &d, 0.0);
+            assert_eq!(sum, sa);
+            let side = w
+                .with_pair_rule(WallPairRule::Wall)
+                .interior_side_projected_sym(&sa, &ta, p_a, &s, &d, 0.0);
+            assert!((side.xz - tau.min(0.18 * p_a)).abs() < 1e-12 * tau);
+            // Flowing (G dt |D| = 1e3 x 2 > 180 Pa): Eq. 2 with mu_b, the
+            // paper's frictional slip, whatever tau_a.
+            let fl = w.stress_seen_projected_sym(&sa, &ta, 1000.0, &s, &d, 1e3);
+            assert_eq!(fl, w.stress_seen_sym(&sa, 1000.0, &s, &d));
         }
     }
 

@@ -32,12 +32,13 @@
 use crate::comm::Fields;
 use crate::run::{ArgError, Pair, PairContext, RunError, WallTable};
 use crate::sph::{
-    add_velocity_gradient_term, default_epsilon, granular_stress, momentum_pair_term_sym,
-    shepard_density_from_sum, summation_density, ArtificialViscosity, CubicSpline, Dimension,
-    FrictionLaw, GranularEos, Kernel, Material, StrainRate, Sym3, TimestepLimits, Wall,
-    WallPairRule, WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX, DEFAULT_ETA,
-    DEFAULT_WALL_RHO0_FACTOR,
+    add_velocity_gradient_term, default_epsilon, elastoplastic_stress, flowing, granular_stress,
+    momentum_pair_term_sym, shepard_density_from_sum, summation_density, ArtificialViscosity,
+    CubicSpline, Dimension, FrictionLaw, GranularEos, Kernel, Material, StrainRate, Sym3,
+    TimestepLimits, Wall, WallPairRule, WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX,
+    DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
 };
+use crate::sph::{RigidRegime, DEFAULT_RIGID_STEPS};
 use crate::system::atoms::Atoms;
 use crate::system::region::Region;
 use crate::system::System;
@@ -98,6 +99,13 @@ pub struct TypeCoeffs {
     /// `wall_pair wall|sum` (default sum): the stresses of interior-wall
     /// pairs in Eq. 15.
     pub wall_pair: Option<WallPairRule>,
+    /// `stress_law viscous|elastoplastic` (default viscous, Eq. 2):
+    /// `true` for the stress with memory.
+    pub elastoplastic: Option<bool>,
+    /// `shear G`: shear modulus of the elastoplastic law (default `kappa`).
+    pub shear: Option<f64>,
+    /// `rigid_steps N` of the elastoplastic law (default 10).
+    pub rigid_steps: Option<f64>,
 }
 
 /// What a type is once the run starts.
@@ -110,6 +118,9 @@ struct TypeModel {
     wall: Option<Wall>,
     /// Artificial-viscosity coefficient.
     alpha: f64,
+    /// `stress_law elastoplastic` (interior types), `None` for the
+    /// memoryless Eq. 2.
+    shear: Option<RigidRegime>,
 }
 
 /// The pair style.
@@ -125,6 +136,8 @@ pub struct SphGranular {
     wall_of_type: Vec<Option<Wall>>,
     /// The artificial-viscosity coefficient of each type by type number.
     alpha_of_type: Vec<f64>,
+    /// The elastoplastic parameters of each type by type number.
+    shear_of_type: Vec<Option<RigidRegime>>,
     scratch: Scratch,
 }
 
@@ -144,6 +157,7 @@ impl SphGranular {
             ntypes: 0,
             wall_of_type: Vec::new(),
             alpha_of_type: Vec::new(),
+            shear_of_type: Vec::new(),
             scratch: Scratch::default(),
         })
     }
@@ -185,11 +199,18 @@ impl SphGranular {
         let material = Material::new(eos, friction, c.cohesion.unwrap_or(0.0), eps).map_err(err)?;
         let alpha = c.alpha.unwrap_or(DEFAULT_ALPHA);
         ArtificialViscosity::new(alpha, self.h).map_err(err)?;
+        let shear = if c.elastoplastic.unwrap_or(false) {
+            let n = c.rigid_steps.unwrap_or(DEFAULT_RIGID_STEPS);
+            Some(RigidRegime::new(c.shear.unwrap_or(kappa), n).map_err(err)?)
+        } else {
+            None
+        };
         if !c.wall.unwrap_or(false) {
             return Ok(TypeModel {
                 material,
                 wall: None,
                 alpha,
+                shear,
             });
         }
         let wall_law = match c.mu_b {
@@ -221,6 +242,7 @@ impl SphGranular {
             material: wall_material,
             wall: Some(wall),
             alpha,
+            shear: None,
         })
     }
 
@@ -277,6 +299,22 @@ impl SphGranular {
                 "dstar_b" => c.dstar_b = Some(rate(v)?),
                 "rho0_factor" => c.rho0_factor = Some(number(v, "a factor on rho0")?),
                 "chi_max" => c.chi_max = Some(number(v, "a number >= 1")?),
+                "shear" => c.shear = Some(number(v, "a shear modulus in pressure units")?),
+                "rigid_steps" => c.rigid_steps = Some(number(v, "a number of steps > 0")?),
+                "stress_law" => {
+                    c.elastoplastic = Some(match args.get(v).copied() {
+                        Some("viscous") => false,
+                        Some("elastoplastic") => true,
+                        Some(t) => {
+                            return Err(ArgError::new(v, format!("unknown stress law '{t}'"))
+                                .expected("viscous or elastoplastic"))
+                        }
+                        None => {
+                            return Err(ArgError::new(v, "missing stress law")
+                                .expected("viscous or elastoplastic"))
+                        }
+                    })
+                }
                 "wall_pair" => {
                     c.wall_pair = Some(match args.get(v).copied() {
                         Some("wall") => WallPairRule::Wall,
@@ -323,7 +361,7 @@ impl SphGranular {
                 )
                 .expected(
                     "rho0 kappa gamma mu_s mu_p dstar cohesion eta dilatancy alpha eps wall mu_b \
-                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair",
+                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair stress_law shear rigid_steps",
                 )),
             }
             i += 2;
@@ -741,6 +779,7 @@ impl SphGranular {
 
     fn pass_stress(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
+        let dt = ctx.dt;
         let nl = ctx.neighbors;
         let surfaces = Self::surfaces(ctx.regions, ctx.walls);
         let surfaces = &surfaces[..];
@@ -853,14 +892,38 @@ impl SphGranular {
                     let strain = StrainRate::from_velocity_gradient(&l);
                     let p = material.eos().pressure(rho_a);
                     let (mu, beta) = material.friction().mu_and_beta(strain.trace, strain.norm);
-                    *s_out = granular_stress(
-                        p,
-                        mu,
-                        material.cohesion(),
-                        &strain.tensor,
-                        strain.norm,
-                        material.eps(),
-                    );
+                    *s_out = match model.shear {
+                        None => granular_stress(
+                            p,
+                            mu,
+                            material.cohesion(),
+                            &strain.tensor,
+                            strain.norm,
+                            material.eps(),
+                        ),
+                        // The stress with memory: last step's shear stress
+                        // (the slots still hold it) advanced by dt, or Eq. 2
+                        // where one elastic step would cross the yield
+                        // surface (docs/theory.md, "Rigid regime").
+                        Some(rigid) => {
+                            let iso = Matrix3::from_diagonal_element;
+                            let y = mu * p + material.cohesion();
+                            if flowing(rigid.flow_scale(dt), strain.norm, y) {
+                                granular_stress(
+                                    p,
+                                    mu,
+                                    material.cohesion(),
+                                    &strain.tensor,
+                                    strain.norm,
+                                    material.eps(),
+                                )
+                            } else {
+                                let tau = *s_out + iso(*p_out);
+                                elastoplastic_stress(&tau, &l, rigid.shear_modulus(), dt, y)
+                                    - iso(p)
+                            }
+                        }
+                    };
                     *d_out = strain.tensor;
                     *norm_out = strain.norm;
                     *p_out = p;
@@ -879,6 +942,8 @@ impl SphGranular {
         let walls = &self.wall_of_type[..];
         let h = self.h;
         let alpha_of_type = &self.alpha_of_type[..];
+        let shear_of_type = &self.shear_of_type[..];
+        let ctx_dt = ctx.dt;
         let Atoms {
             nlocal,
             x,
@@ -950,6 +1015,17 @@ impl SphGranular {
                     trace: strain[a].trace(),
                 };
                 let d_a = Sym3::from_upper(&strain[a]);
+                let p_a = pressure[a];
+                let gdt = shear_of_type[ta as usize].map_or(0.0, |r| r.flow_scale(ctx_dt));
+                // Shear stress of a stress with memory (projected onto the
+                // wall's yield value in wall pairs).
+                let tau_a = shear_of_type[ta as usize].map(|_| {
+                    let mut t = sigma_a;
+                    t.xx += p_a;
+                    t.yy += p_a;
+                    t.zz += p_a;
+                    t
+                });
                 let mut dist = SurfaceDistances::new(surfaces, xa);
                 pairs.gather_masked::<true>(nl.iter(a), mask_of(support, a), x, &xa, support2);
                 pairs.gradient_factors(&k);
@@ -977,11 +1053,25 @@ impl SphGranular {
                         let tb = kind[b] as usize;
                         let w = walls[tb].as_ref().expect("a wall particle has a wall type");
                         if side.0 != tb {
-                            let sigma_aw =
-                                w.interior_side_sym(&sigma_a, pressure[a], &strain_a, &d_a);
+                            let sigma_aw = match &tau_a {
+                                None => w.interior_side_sym(&sigma_a, p_a, &strain_a, &d_a),
+                                Some(t) => w.interior_side_projected_sym(
+                                    &sigma_a, t, p_a, &strain_a, &d_a, gdt,
+                                ),
+                            };
                             side = (tb, sigma_aw.div(rho_a * rho_a));
                         }
-                        let sigma_b = w.stress_seen_sym(&sigma_a, pressure[b], &strain_a, &d_a);
+                        let sigma_b = match &tau_a {
+                            None => w.stress_seen_sym(&sigma_a, pressure[b], &strain_a, &d_a),
+                            Some(t) => w.stress_seen_projected_sym(
+                                &sigma_a,
+                                t,
+                                pressure[b],
+                                &strain_a,
+                                &d_a,
+                                gdt,
+                            ),
+                        };
                         (
                             w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b]),
                             side.1,
@@ -1081,6 +1171,9 @@ impl Pair for SphGranular {
         }
         self.wall_of_type = std::iter::once(None)
             .chain(self.types.iter().map(|t| t.as_ref().and_then(|m| m.wall)))
+            .collect();
+        self.shear_of_type = std::iter::once(None)
+            .chain(self.types.iter().map(|t| t.as_ref().and_then(|m| m.shear)))
             .collect();
         self.alpha_of_type = std::iter::once(0.0)
             .chain(
