@@ -1,5 +1,6 @@
-//! When a flow stops: the first frame after which the largest particle
-//! speed stays below a threshold (docs/analysis.md, "Stop time").
+//! When a flow stops: the first frame after which a speed of the frame (the
+//! largest or the rms particle speed) stays below a threshold
+//! (docs/analysis.md, "Stop time").
 
 use nalgebra::Vector3;
 
@@ -11,6 +12,45 @@ pub const STOP_FRACTION: f64 = 0.01;
 /// dx = 1 cm).
 pub fn default_stop_speed(dx: f64, g: f64) -> f64 {
     STOP_FRACTION * (g * dx).sqrt()
+}
+
+/// Fraction of sqrt(g dx) used as the default stop speed of the rms
+/// speed: the rule of the paper inputs (inputs/paper/README.md), just
+/// above the creep of a deposit at rest (about 0.025 m/s at dx = 1 cm).
+pub const RMS_STOP_FRACTION: f64 = 0.08;
+
+/// Default stop speed of the rms speed, `RMS_STOP_FRACTION * sqrt(g dx)`.
+pub fn default_rms_stop_speed(dx: f64, g: f64) -> f64 {
+    RMS_STOP_FRACTION * (g * dx).sqrt()
+}
+
+/// Root mean square of |v| over a set of velocities (0 for none); a few
+/// flung particles move it far less than the largest speed.
+pub fn rms_speed(v: &[Vector3<f64>]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    (v.iter().map(|vi| vi.norm_squared()).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// The speeds |v|, in increasing order, without the fastest
+/// `floor(trim n)` of the `n` particles (`trim` in [0, 1)): flung
+/// particles, which the deposit rule also leaves out, then do not keep a
+/// deposit "moving". NaN speeds sort last, so they are dropped first.
+pub fn trimmed_speeds(v: &[Vector3<f64>], trim: f64) -> Vec<f64> {
+    let mut s: Vec<f64> = v.iter().map(|vi| vi.norm()).collect();
+    s.sort_by(f64::total_cmp);
+    let drop = (trim.clamp(0.0, 1.0) * s.len() as f64).floor() as usize;
+    s.truncate(s.len() - drop.min(s.len()));
+    s
+}
+
+/// Root mean square of a list of speeds (0 for none).
+pub fn rms(speeds: &[f64]) -> f64 {
+    if speeds.is_empty() {
+        return 0.0;
+    }
+    (speeds.iter().map(|s| s * s).sum::<f64>() / speeds.len() as f64).sqrt()
 }
 
 /// Largest |v| of a set of velocities (0 for none).
@@ -29,7 +69,7 @@ pub struct Stop {
 
 /// First frame `k` such that `speeds[j] < threshold` for every `j >= k`,
 /// or `None` if the last frame is still at or above the threshold.
-/// `speeds[k]` is the largest speed of frame `k` (see [`max_speed`]).
+/// `speeds[k]` is a speed of frame `k` ([`max_speed`] or [`rms_speed`]).
 pub fn stop_time(times: &[f64], speeds: &[f64], threshold: f64) -> Result<Option<Stop>, String> {
     if times.len() != speeds.len() {
         return Err(format!("{} times for {} speeds", times.len(), speeds.len()));
@@ -102,6 +142,20 @@ mod tests {
         let v = [Vector3::new(3.0, 4.0, 0.0), Vector3::new(0.0, 0.0, -6.0)];
         assert_eq!(max_speed(&v), 6.0);
         assert_eq!(max_speed(&[]), 0.0);
+        // sqrt((25 + 36) / 2)
+        assert_eq!(rms_speed(&v), 30.5f64.sqrt());
+        assert_eq!(rms_speed(&[]), 0.0);
+        // 20 particles at 0.01 and 1 flung at 5 m/s: trimming 5 % drops
+        // floor(1.05) = 1 particle, the flung one.
+        let mut w = vec![Vector3::new(0.0, 0.01, 0.0); 20];
+        w.push(Vector3::new(3.0, 0.0, 4.0));
+        let kept = trimmed_speeds(&w, 0.05);
+        assert_eq!(kept.len(), 20);
+        assert_eq!(rms(&kept), 0.01);
+        assert_eq!(trimmed_speeds(&w, 0.0).len(), 21);
+        assert!((rms(&trimmed_speeds(&w, 0.0)) - rms_speed(&w)).abs() < 1e-16);
+        assert!(trimmed_speeds(&w, 1.0).is_empty());
+        assert!((default_rms_stop_speed(0.01, 9.81) - 0.025_056_735_621_385_32).abs() < 1e-16);
         // 0.01 sqrt(9.81 * 0.01) = 0.01 * 0.31320919...
         assert!((default_stop_speed(0.01, 9.81) - 0.003_132_091_952_673_165).abs() < 1e-17);
         assert!(stop_time(&[0.0], &[], 1.0).is_err());
