@@ -138,7 +138,15 @@ pub fn deposit_report(a: &DepositArgs) -> Result<DepositReport, String> {
             a.file
         ));
     }
-    let x = reader.positions(frame)?;
+    // Rows with a negative id pad a frame after atoms were deleted.
+    let (_, ids) = reader.read_i64("id", frame)?;
+    let x: Vec<_> = reader
+        .positions(frame)?
+        .into_iter()
+        .zip(&ids)
+        .filter(|(_, &id)| id >= 0)
+        .map(|(p, _)| p)
+        .collect();
     let time_s = reader.times()?.get(frame).copied().unwrap_or(f64::NAN);
     let xs: Vec<f64> = x.iter().map(|p| p.x).collect();
     let zs: Vec<f64> = x.iter().map(|p| p.z).collect();

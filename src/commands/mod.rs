@@ -4,6 +4,7 @@
 pub mod args;
 pub mod atom_util;
 pub mod box_atoms;
+pub mod dump;
 pub mod flow;
 pub mod group;
 pub mod lattice;

@@ -17,6 +17,7 @@ use crate::input::expr::{DataQuery, Mode, Value};
 use crate::input::source::{Location, Pos, SourceFile};
 use crate::input::variables::Variable;
 use crate::run::compute::Chunks;
+use crate::run::dump;
 use crate::run::monitor::{
     compute_per_atom, compute_scalar, engine_extensive, Defined, Evaluator, Quantity, RunMonitor,
     Source, StepEnd, Stop,
@@ -373,6 +374,22 @@ impl SimMonitor<'_> {
         Ok(stop)
     }
 
+    /// The dumps due at the current step (`setup`: at the set-up of a
+    /// run), evaluated over the whole simulation.
+    fn write_dumps(&mut self, setup: bool) -> Result<(), RunError> {
+        if !dump::any_due(&self.sim.engine.dumps, self.sim.system.step, setup) {
+            return Ok(());
+        }
+        let mut dumps = std::mem::take(&mut self.sim.engine.dumps);
+        let (r, nested) = {
+            let mut ev = SimEvaluator::new(self.sim).with_clock(self.started);
+            let r = dump::write_due(&mut dumps, &mut ev, setup);
+            (r, ev.error.take())
+        };
+        self.sim.engine.dumps = dumps;
+        r.map_err(|m| self.fail(m, nested))
+    }
+
     fn thermo_line(&mut self) -> Result<(), RunError> {
         let style = self.sim.engine.thermo.clone();
         let mut warnings = Vec::new();
@@ -415,6 +432,7 @@ impl RunMonitor for SimMonitor<'_> {
             if fresh {
                 m.evaluate_fixes(true)?;
             }
+            m.write_dumps(true)?;
             let header = m.sim.engine.thermo.header();
             m.sim.console.line(&header);
             m.thermo_line()?;
@@ -436,7 +454,8 @@ impl RunMonitor for SimMonitor<'_> {
             engine.thermo_every,
             at.last || at.engine_stop.is_some(),
         );
-        if !evaluates && !due {
+        let dumps = dump::any_due(&engine.dumps, system.step, false);
+        if !evaluates && !due && !dumps {
             return Ok(None);
         }
         self.inside(engine, system, |m| {
@@ -445,6 +464,9 @@ impl RunMonitor for SimMonitor<'_> {
             } else {
                 None
             };
+            if dumps {
+                m.write_dumps(false)?;
+            }
             if due || stop.is_some() {
                 m.thermo_line()?;
             }

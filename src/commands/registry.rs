@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, region, run_setup, set, setup, variable,
-    velocity, CommandEntry,
+    box_atoms, dump, flow, group, lattice, output, output_setup, region, run_setup, set, setup,
+    variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -17,6 +17,8 @@ pub const COMMANDS: &[CommandEntry] = &[
     box_atoms::DELETE_ATOMS,
     setup::DIMENSION,
     box_atoms::DISPLACE_ATOMS,
+    dump::DUMP,
+    dump::DUMP_MODIFY,
     output::ECHO,
     run_setup::FIX,
     group::GROUP,
@@ -42,6 +44,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     output_setup::THERMO_STYLE,
     run_setup::TIMESTEP,
     output_setup::UNCOMPUTE,
+    dump::UNDUMP,
     run_setup::UNFIX,
     setup::UNITS,
     variable::VARIABLE,

@@ -49,9 +49,13 @@
 //! of frames, set [`H5mdOptions::xdmf`] to false.
 //!
 //! # Restrictions
-//! The number of atoms, the dimension, the optional elements and the extra
-//! fields are fixed by the first frame; a later frame that differs is
-//! refused with an error (LAMMPS's `dump h5md` has the same restriction).
+//! The number of atoms `N`, the dimension, the optional elements and the
+//! extra fields are fixed by the first frame; a later frame with other
+//! elements or more atoms is refused with an error (LAMMPS's `dump h5md`
+//! refuses any change of the number of atoms). A later frame with fewer
+//! atoms (atoms deleted) is padded to `N` rows, as H5MD marks particles
+//! that do not exist: `id` -1, `species` 0, NaN in every float element,
+//! image 0 ([`PAD_ID`]); readers skip the rows whose id is negative.
 //! Steps and times must not decrease. An existing file is overwritten.
 
 use std::path::{Path, PathBuf};
@@ -77,6 +81,9 @@ const READ_CACHE_BYTES: usize = 16 << 20;
 
 /// Longest string attribute accepted (bytes).
 const MAX_STRING: usize = 1024;
+
+/// The `id` of a padding row: a particle that does not exist in a frame.
+pub const PAD_ID: i64 = -1;
 
 /// Element names that H5MD defines; extra fields may not use them.
 const RESERVED: [&str; 9] = [
@@ -418,6 +425,20 @@ impl H5mdWriter {
             ));
         }
         self.check_frame(frame)?;
+        let n_file = self
+            .layout
+            .as_ref()
+            .map_or(frame.id.len(), |l| l.signature.n_atoms);
+        if frame.id.len() < n_file {
+            let padded = Padded::new(frame, n_file);
+            let extras = padded.extras(frame);
+            return self.append_checked(&padded.frame(frame, &extras));
+        }
+        self.append_checked(frame)
+    }
+
+    /// [`Self::append_frame`] after the checks, with `N` atoms.
+    fn append_checked(&mut self, frame: &Frame) -> Result<(), String> {
         let species = frame
             .species
             .iter()
@@ -643,6 +664,87 @@ impl H5mdWriter {
     }
 }
 
+/// Owned copies of a frame's per-atom data, padded to `n` rows (see the
+/// module documentation, "Restrictions").
+struct Padded {
+    id: Vec<i64>,
+    species: Vec<u32>,
+    position: Vec<Vector3<f64>>,
+    velocity: Option<Vec<Vector3<f64>>>,
+    force: Option<Vec<Vector3<f64>>>,
+    image: Option<Vec<[i32; 3]>>,
+    extras: Vec<PaddedExtra>,
+}
+
+enum PaddedExtra {
+    Scalar(Vec<f64>),
+    Vector(Vec<Vector3<f64>>),
+    Tensor(Vec<Matrix3<f64>>),
+}
+
+/// `values` followed by copies of `fill` up to `n` items.
+fn pad<T: Copy>(values: &[T], n: usize, fill: T) -> Vec<T> {
+    let mut out = values.to_vec();
+    out.resize(n, fill);
+    out
+}
+
+impl Padded {
+    fn new(frame: &Frame, n: usize) -> Self {
+        let nan = Vector3::repeat(f64::NAN);
+        Padded {
+            id: pad(frame.id, n, PAD_ID),
+            species: pad(frame.species, n, 0),
+            position: pad(frame.position, n, nan),
+            velocity: frame.velocity.map(|v| pad(v, n, nan)),
+            force: frame.force.map(|v| pad(v, n, nan)),
+            image: frame.image.map(|v| pad(v, n, [0; 3])),
+            extras: frame
+                .extras
+                .iter()
+                .map(|e| match e.data {
+                    ExtraData::Scalar(v) => PaddedExtra::Scalar(pad(v, n, f64::NAN)),
+                    ExtraData::Vector(v) => PaddedExtra::Vector(pad(v, n, nan)),
+                    ExtraData::Tensor(v) => {
+                        PaddedExtra::Tensor(pad(v, n, Matrix3::repeat(f64::NAN)))
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// The extra fields of `frame` over the padded data.
+    fn extras<'a>(&'a self, frame: &Frame<'a>) -> Vec<ExtraField<'a>> {
+        frame
+            .extras
+            .iter()
+            .zip(&self.extras)
+            .map(|(e, p)| ExtraField {
+                data: match p {
+                    PaddedExtra::Scalar(v) => ExtraData::Scalar(v),
+                    PaddedExtra::Vector(v) => ExtraData::Vector(v),
+                    PaddedExtra::Tensor(v) => ExtraData::Tensor(v),
+                },
+                ..*e
+            })
+            .collect()
+    }
+
+    /// `frame` with the padded data.
+    fn frame<'a>(&'a self, frame: &Frame<'a>, extras: &'a [ExtraField<'a>]) -> Frame<'a> {
+        Frame {
+            id: &self.id,
+            species: &self.species,
+            position: &self.position,
+            velocity: self.velocity.as_deref(),
+            force: self.force.as_deref(),
+            image: self.image.as_deref(),
+            extras,
+            ..*frame
+        }
+    }
+}
+
 /// `position/step` and `position/time`: the one clock of every element.
 fn create_clock(group: &Group, time_unit: &str) -> hdf5::Result<(Dataset, Dataset)> {
     let position = group.create_group("position")?;
@@ -741,14 +843,20 @@ impl Elements<'_> {
 fn check_same_layout(layout: &Layout, frame: &Frame) -> Result<(), String> {
     let first = &layout.signature;
     let now = Signature::of(frame);
-    if now.n_atoms != first.n_atoms {
+    if now.n_atoms > first.n_atoms {
         return Err(format!(
-            "the number of atoms changed from {} to {} at step {}; an H5MD dump needs a \
-             constant number of atoms (dump a group that keeps its atoms, or start a new file)",
+            "the number of atoms grew from {} to {} at step {}; an H5MD dump holds at most \
+             the atoms of its first frame (dump a group that does not gain atoms, or start a \
+             new file)",
             first.n_atoms, now.n_atoms, frame.step
         ));
     }
-    if now != *first {
+    if now
+        != (Signature {
+            n_atoms: now.n_atoms,
+            ..first.clone()
+        })
+    {
         return Err(format!(
             "the dumped fields changed at step {} (first frame: {}; this frame: {})",
             frame.step,
@@ -1533,12 +1641,10 @@ mod tests {
         let e1 = d1.extras();
         let good = d1.frame(&e1, 3);
 
-        let fewer = Data::new(N - 1, 1);
-        let ef = fewer.extras();
-        let err = w
-            .append_frame(&fewer.frame(&ef, 3))
-            .expect_err("atom count");
-        assert!(err.contains("number of atoms changed from 4 to 3"), "{err}");
+        let more = Data::new(N + 1, 1);
+        let em = more.extras();
+        let err = w.append_frame(&more.frame(&em, 3)).expect_err("atom count");
+        assert!(err.contains("number of atoms grew from 4 to 5"), "{err}");
 
         let err = w
             .append_frame(&Frame {
@@ -1668,6 +1774,37 @@ mod tests {
             .err()
             .expect(":");
         assert!(err.contains("containing ':'"), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn fewer_atoms_are_padded_with_absent_particles() {
+        let _serial = serial();
+        let dir = scratch("pad");
+        let path = dir.join("pad.h5");
+        let mut w = H5mdWriter::create(&path, "all", options()).expect("create");
+        let d0 = Data::new(N, 0);
+        let e0 = d0.extras();
+        w.append_frame(&d0.frame(&e0, 3)).expect("frame 0");
+        let d1 = Data::new(N - 1, 1);
+        let e1 = d1.extras();
+        w.append_frame(&d1.frame(&e1, 3))
+            .expect("frame 1, one atom fewer");
+        w.close().expect("close");
+        let reader = H5mdReader::open(&path, "all").expect("reader");
+        assert_eq!(reader.frame_count(), 2);
+        let (_, id) = reader.read_i64("id", 1).expect("id");
+        assert_eq!(id, [1, 4, 7, PAD_ID]);
+        let x = reader.positions(1).expect("positions");
+        assert_eq!(x[..N - 1], d1.x[..]);
+        assert!(x[N - 1].iter().all(|c| c.is_nan()));
+        let (_, rho) = reader.read_f64("rho", 1).expect("rho");
+        assert_eq!(rho[..N - 1], d1.rho[..]);
+        assert!(rho[N - 1].is_nan());
+        let (_, stress) = reader.read_f64("stress", 1).expect("stress");
+        assert!(stress[9 * (N - 1)..].iter().all(|c| c.is_nan()));
+        let (_, species) = reader.read_i64("species", 1).expect("species");
+        assert_eq!(species[N - 1], 0);
         std::fs::remove_dir_all(&dir).ok();
     }
 

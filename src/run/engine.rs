@@ -128,6 +128,8 @@ pub struct Engine {
     pub thermo: ThermoStyle,
     /// A `fix halt ... error soft` stopped a run: later runs take no steps.
     pub halted: bool,
+    /// Dumps in the order they were defined (written by the run monitor).
+    pub dumps: Vec<Box<dyn super::dump::Dump>>,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -150,6 +152,7 @@ impl Default for Engine {
             computes: Vec::new(),
             thermo: ThermoStyle::default(),
             halted: false,
+            dumps: Vec::new(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,

@@ -11,6 +11,7 @@
 //!   communicator, neighbour lists and settings, thermo) and the loop.
 
 pub mod compute;
+pub mod dump;
 pub mod engine;
 pub mod fix;
 pub mod monitor;
@@ -19,6 +20,7 @@ pub mod thermo;
 pub mod threads;
 
 pub use compute::{Chunks, Compute, ComputeInfo};
+pub use dump::Dump;
 pub use engine::{Engine, NeighborSettings, RunOptions, RunSummary};
 pub use fix::{Fix, FixContext, Hooks};
 pub use monitor::{Evaluator, Quantity, RunMonitor, Stop};

@@ -368,7 +368,22 @@ impl Evaluator for EngineEvaluator<'_> {
     }
 }
 
-/// The monitor of [`Engine::run`]: thermo output to a console.
+/// Writes the dumps of `engine` due at the current step, evaluating over
+/// the engine and the system (no variables).
+fn write_engine_dumps(engine: &mut Engine, system: &System, setup: bool) -> Result<(), RunError> {
+    if !super::dump::any_due(&engine.dumps, system.step, setup) {
+        return Ok(());
+    }
+    let mut dumps = std::mem::take(&mut engine.dumps);
+    let r = {
+        let mut ev = EngineEvaluator::new(engine, system, None);
+        super::dump::write_due(&mut dumps, &mut ev, setup)
+    };
+    engine.dumps = dumps;
+    r.map_err(RunError::Output)
+}
+
+/// The monitor of [`Engine::run`]: thermo output to a console, dumps.
 pub struct BasicMonitor<'a> {
     console: &'a mut Console,
     state: ThermoState,
@@ -391,6 +406,7 @@ impl RunMonitor for BasicMonitor<'_> {
         system: &mut System,
         _fresh: bool,
     ) -> Result<(), RunError> {
+        write_engine_dumps(engine, system, true)?;
         let style = engine.thermo.clone();
         let mut ev = EngineEvaluator::new(engine, system, None);
         self.state.start(&mut ev, engine.run_bounds);
@@ -409,6 +425,7 @@ impl RunMonitor for BasicMonitor<'_> {
         system: &mut System,
         at: &StepEnd,
     ) -> Result<Option<Stop>, RunError> {
+        write_engine_dumps(engine, system, false)?;
         let every = engine.thermo_every;
         if thermo::due(system.step, every, at.last || at.engine_stop.is_some()) {
             let style = engine.thermo.clone();

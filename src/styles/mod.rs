@@ -2,5 +2,6 @@
 //! maps a script name (`sph/granular`) to a constructor.
 
 pub mod compute;
+pub mod dump;
 pub mod fix;
 pub mod pair;
