@@ -20,8 +20,15 @@ fn talus(args: &[&str]) -> (i32, String) {
     (out.status.code().unwrap_or(-1), text)
 }
 
+/// Runs `script` for 50 steps with its default h5md dump written to a
+/// scratch directory, and checks that the dump and its XDMF sidecar exist.
 fn runs(script: &str, vars: &[&str], expect: &[&str]) {
-    let mut args = vec!["-in", script, "-var", "nsteps", "50"];
+    let dir = std::env::temp_dir().join(format!("talus-paper-inputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let name = std::path::Path::new(script).file_name().unwrap().to_string_lossy();
+    let dump = dir.join(format!("{name}-{}.h5", vars.join("_")));
+    let dump_text = dump.to_string_lossy().to_string();
+    let mut args = vec!["-in", script, "-var", "nsteps", "50", "-var", "dump", &dump_text];
     for pair in vars.chunks(2) {
         args.extend_from_slice(&["-var", pair[0], pair[1]]);
     }
@@ -35,6 +42,13 @@ fn runs(script: &str, vars: &[&str], expect: &[&str]) {
     }
     assert!(out.contains("after 50 steps with"), "{out}");
     assert!(!out.contains("ERROR"), "{out}");
+    assert!(
+        out.contains("h5md dump of the grains every") && out.contains(&dump_text),
+        "{out}"
+    );
+    assert!(dump.is_file() && dump.with_extension("xmf").is_file());
+    std::fs::remove_file(&dump).ok();
+    std::fs::remove_file(dump.with_extension("xmf")).ok();
 }
 
 #[test]
@@ -158,6 +172,9 @@ fn slope_collapse_auto_mode_removes_the_gate() {
         "-var",
         "slope",
         "10",
+        "-var",
+        "dump",
+        "none",
     ]);
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("the gate is clear; removing it"), "{out}");

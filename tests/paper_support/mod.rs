@@ -41,9 +41,14 @@ pub fn define_vars(sim: &mut Simulation, vars: &[(&str, &str)]) {
 
 /// Runs the script `rel` (a path under the repository root) with the
 /// `-var` overrides `vars`; panics with the screen output on an error.
+/// The paper scripts' default h5md dump is off (`dump none`) unless `vars`
+/// names a dump file.
 pub fn run_script(rel: &str, vars: &[(&str, &str)], threads: usize) -> (Simulation, Capture) {
     let (mut sim, cap) = new_simulation(threads);
     define_vars(&mut sim, vars);
+    if !vars.iter().any(|(name, _)| *name == "dump") {
+        define_vars(&mut sim, &[("dump", "none")]);
+    }
     let path = repo_path(rel);
     let text = std::fs::read_to_string(&path).expect("script readable");
     sim.run_file(SourceFile::new(path.to_string_lossy(), &text))
