@@ -1,6 +1,6 @@
 //! Documentation moves with code: every command and style the registries
 //! know has its page in docs/commands/ (styles as `fix_<style>.md`,
-//! `pair_<style>.md`, `compute_<style>.md`, with '/' written '_').
+//! `pair_<style>.md`, `compute_<style>.md`, `dump_<style>.md`, with '/' written '_').
 
 use std::path::Path;
 
@@ -32,6 +32,11 @@ fn every_command_and_style_has_a_page() {
     for c in talus::styles::compute::registry::COMPUTE_STYLES {
         if !page(&format!("compute_{}", c.name)) {
             missing.push(format!("compute {}", c.name));
+        }
+    }
+    for d in talus::styles::dump::registry::DUMP_STYLES {
+        if !page(&format!("dump_{}", d.name)) {
+            missing.push(format!("dump {}", d.name));
         }
     }
     assert!(

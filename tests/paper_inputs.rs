@@ -25,10 +25,15 @@ fn talus(args: &[&str]) -> (i32, String) {
 fn runs(script: &str, vars: &[&str], expect: &[&str]) {
     let dir = std::env::temp_dir().join(format!("talus-paper-inputs-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("scratch dir");
-    let name = std::path::Path::new(script).file_name().unwrap().to_string_lossy();
+    let name = std::path::Path::new(script)
+        .file_name()
+        .unwrap()
+        .to_string_lossy();
     let dump = dir.join(format!("{name}-{}.h5", vars.join("_")));
     let dump_text = dump.to_string_lossy().to_string();
-    let mut args = vec!["-in", script, "-var", "nsteps", "50", "-var", "dump", &dump_text];
+    let mut args = vec![
+        "-in", script, "-var", "nsteps", "50", "-var", "dump", &dump_text,
+    ];
     for pair in vars.chunks(2) {
         args.extend_from_slice(&["-var", pair[0], pair[1]]);
     }

@@ -3,7 +3,8 @@
 //! `velocity`, `force`, `species`, `image`, plus `id` and the box), an
 //! XDMF sidecar `FILE.xmf` for ParaView, and talus's per-atom extras with
 //! their units: `rho`, `pressure`, `mu`, `beta`, `strain_rate`, `mass`,
-//! `stress` (3 x 3) and any per-atom `c_ID`, `c_ID[i]`, `v_name`.
+//! `stress` (3 x 3) and any per-atom `c_ID`, `c_ID[i]` (element `c_ID_i`),
+//! `v_name`.
 //! Written by [`crate::output::h5md::H5mdWriter`] (flushed after every
 //! frame, atoms sorted by tag); see docs/commands/dump_h5md.md.
 
@@ -115,10 +116,13 @@ fn parse(da: &DumpArgs) -> Result<Elements> {
                         }
                     },
                 };
-                if el.extras.iter().any(|(n, _)| n == word) {
+                // `c_ID[i]` is stored as element `c_ID_i`: brackets in HDF5
+                // paths confuse h5dump's subsetting syntax.
+                let name = word.replace('[', "_").replace(']', "");
+                if el.extras.iter().any(|(n, _)| *n == name) {
                     return Err(a.error_at(i, format!("'{word}' is given twice")));
                 }
-                el.extras.push((word.to_string(), extra));
+                el.extras.push((name, extra));
             }
         }
         i += 1;
