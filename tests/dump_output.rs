@@ -11,34 +11,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use talus::output::h5md::H5mdReader;
 
-/// A 5 x 4 x 6 grain layer on 3 wall layers (Example 1 in miniature),
-/// periodic in x and y, with gravity down a 21 degree slope.
-const LAYER: &str = "
-units           si
-boundary        p p f
-atom_style      sph
-variable        dx equal 0.01
-lattice         sc ${dx}
-region          box block 0 5 0 4 -3 12
-create_box      2 box
-region          floor block INF INF INF INF -3 -0.5
-region          layer block INF INF INF INF 0 5
-create_atoms    2 region floor
-create_atoms    1 region layer
-mass            * $(1550*v_dx^3)
-set             type * sph/rho 1550
-group           wall type 2
-group           grain type 1
-region          surface block INF INF INF INF INF $(-0.5*v_dx) units box
-pair_style      sph/granular $(1.2*v_dx)
-pair_coeff      * * rho0 1550 kappa 1e5 mu_s 0.268 mu_p 0.557 dstar 15
-pair_coeff      2 2 wall yes
-neighbor        0.003 bin
-fix             w wall sph/wall surface
-fix             g grain gravity 9.81 chute 21
-fix             i grain sph/granular
-fix             dt all dt/sph
-";
+mod common;
+use common::LAYER;
 
 /// Grains of [`LAYER`]: 5 x 4 x 6.
 const GRAINS: usize = 120;

@@ -6,34 +6,8 @@ use talus::input::source::SourceFile;
 use talus::output::console::{Capture, Console};
 use talus::simulation::{Options, Simulation};
 
-/// A layer of 120 grains on 60 wall particles, inclined 21 degrees
-/// (Example 1 in miniature, as tests/scripts/good/run_inclined_layer.in).
-const LAYER: &str = "\
-units           si
-boundary        p p f
-atom_style      sph
-variable        dx equal 0.01
-lattice         sc ${dx}
-region          box block 0 5 0 4 -3 12
-create_box      2 box
-region          floor block INF INF INF INF -3 -0.5
-region          layer block INF INF INF INF 0 5
-create_atoms    2 region floor
-create_atoms    1 region layer
-mass            * $(1550*v_dx^3)
-set             type * sph/rho 1550
-group           wall type 2
-group           grain type 1
-region          surface block INF INF INF INF INF $(-0.5*v_dx) units box
-pair_style      sph/granular $(1.2*v_dx)
-pair_coeff      * * rho0 1550 kappa 1e5 mu_s 0.268 mu_p 0.557 dstar 15
-pair_coeff      2 2 wall yes
-neighbor        0.003 bin
-fix             w wall sph/wall surface
-fix             g grain gravity 9.81 chute 21
-fix             i grain sph/granular
-fix             dt all dt/sph
-";
+mod common;
+use common::LAYER;
 
 fn sim() -> (Simulation, Capture) {
     let cap = Capture::default();

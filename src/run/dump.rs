@@ -42,7 +42,7 @@ impl Schedule {
         if self.last == Some(step) {
             return false;
         }
-        step % self.every == 0 || (setup && self.first && self.last.is_none())
+        step.is_multiple_of(self.every) || (setup && self.first && self.last.is_none())
     }
 }
 
@@ -50,6 +50,10 @@ impl Schedule {
 /// not specific to a style).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DumpSettings {
+    /// Dump ID.
+    pub id: String,
+    /// The file written.
+    pub file: String,
     /// When to write.
     pub schedule: Schedule,
     /// `sort id`: atoms in the order of their tags; `sort off`: in the
@@ -57,16 +61,22 @@ pub struct DumpSettings {
     pub sort: bool,
 }
 
+impl DumpSettings {
+    /// Dump `id` writing `file` every `every` steps, `first no`.
+    pub fn new(id: &str, file: &str, every: u64, sort: bool) -> Self {
+        DumpSettings {
+            id: id.to_string(),
+            file: file.to_string(),
+            schedule: Schedule::every(every),
+            sort,
+        }
+    }
+}
+
 /// A dump.
 pub trait Dump: Send {
-    /// Dump ID.
-    fn id(&self) -> &str;
-
     /// Style name as typed in scripts.
     fn style(&self) -> &'static str;
-
-    /// The file written.
-    fn file(&self) -> &str;
 
     /// Common settings.
     fn settings(&self) -> &DumpSettings;
@@ -74,10 +84,18 @@ pub trait Dump: Send {
     /// Common settings, to change (`dump_modify`).
     fn settings_mut(&mut self) -> &mut DumpSettings;
 
-    /// The `dump_modify` keywords of this style (for diagnostics).
-    fn keywords(&self) -> &'static [&'static str] {
-        &[]
+    /// Dump ID.
+    fn id(&self) -> &str {
+        &self.settings().id
     }
+
+    /// The file written.
+    fn file(&self) -> &str {
+        &self.settings().file
+    }
+
+    /// The `dump_modify` keywords of this style (for diagnostics).
+    fn keywords(&self) -> &'static [&'static str];
 
     /// A `dump_modify` keyword of this style: `words[0]` is the keyword,
     /// the rest the words after it. `Ok(Some(n))`: `n` words consumed;
@@ -90,6 +108,65 @@ pub trait Dump: Send {
     /// Writes one snapshot of the current state. Every rank calls it (the
     /// frame is assembled from all ranks); the writing rank writes.
     fn write(&mut self, ev: &mut dyn Evaluator) -> Result<(), String>;
+}
+
+/// The part of a dump a style implements; [`Styled`] adds the common
+/// settings and makes it a [`Dump`].
+pub trait DumpStyle: Send {
+    /// Style name as typed in scripts.
+    const NAME: &'static str;
+
+    /// The style's own `dump_modify` keywords.
+    const KEYWORDS: &'static [&'static str];
+
+    /// A `dump_modify` keyword of this style, as [`Dump::modify`].
+    fn modify(&mut self, words: &[&str]) -> Result<Option<usize>, ArgError>;
+
+    /// Writes one snapshot, as [`Dump::write`].
+    fn write(&mut self, settings: &DumpSettings, ev: &mut dyn Evaluator) -> Result<(), String>;
+}
+
+/// A dump style with the common settings.
+pub struct Styled<S> {
+    /// ID, file, schedule, sort.
+    pub settings: DumpSettings,
+    /// The style.
+    pub style: S,
+}
+
+impl<S: DumpStyle> Dump for Styled<S> {
+    fn style(&self) -> &'static str {
+        S::NAME
+    }
+
+    fn settings(&self) -> &DumpSettings {
+        &self.settings
+    }
+
+    fn settings_mut(&mut self) -> &mut DumpSettings {
+        &mut self.settings
+    }
+
+    fn keywords(&self) -> &'static [&'static str] {
+        S::KEYWORDS
+    }
+
+    fn modify(&mut self, words: &[&str]) -> Result<Option<usize>, ArgError> {
+        self.style.modify(words)
+    }
+
+    fn write(&mut self, ev: &mut dyn Evaluator) -> Result<(), String> {
+        self.style.write(&self.settings, ev)
+    }
+}
+
+/// Word `k` of a `dump_modify` keyword's words as yes/no.
+pub fn yes_no(words: &[&str], k: usize) -> Result<bool, ArgError> {
+    match words.get(k).copied() {
+        Some("yes") => Ok(true),
+        Some("no") => Ok(false),
+        _ => Err(ArgError::new(k, format!("{} takes yes or no", words[0])).expected("yes or no")),
+    }
 }
 
 /// Writes every dump of `dumps` that is due at the current step of the

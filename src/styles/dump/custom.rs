@@ -26,7 +26,7 @@ use super::registry::{DumpArgs, DumpStyleEntry, FILE, FIRST};
 use crate::input::diagnostics::Result;
 use crate::input::format::NumberFormat;
 use crate::run::compute::{is_atom_attribute, ATOM_ATTRIBUTES};
-use crate::run::dump::{assemble, Columns, DumpSettings, Schedule};
+use crate::run::dump::{assemble, yes_no, Columns, DumpSettings, DumpStyle, Styled};
 use crate::run::monitor::Quantity;
 use crate::run::{ArgError, Dump, Evaluator};
 use crate::system::domain::Boundary;
@@ -45,9 +45,6 @@ pub const ENTRY: DumpStyleEntry = DumpStyleEntry {
 
 /// Attributes printed as integers.
 const INTEGER: [&str; 5] = ["id", "type", "ix", "iy", "iz"];
-
-/// The style's own `dump_modify` keywords.
-const KEYWORDS: &[&str] = &["format", "time", "units"];
 
 /// One column of the ATOMS section.
 #[derive(Clone, Debug)]
@@ -100,14 +97,9 @@ fn create(da: &DumpArgs) -> Result<Box<dyn Dump>> {
     } else {
         None
     };
+    let settings = DumpSettings::new(&da.id, &da.file, da.every, false);
     let mut dump = CustomDump {
-        id: da.id.clone(),
-        file: da.file.clone(),
         groupbit: da.groupbit,
-        settings: DumpSettings {
-            schedule: Schedule::every(da.every),
-            sort: false,
-        },
         formats: Formats::default(),
         resolved: Vec::new(),
         time: false,
@@ -122,7 +114,10 @@ fn create(da: &DumpArgs) -> Result<Box<dyn Dump>> {
         out,
     };
     dump.resolve().map_err(|m| a.error(m))?;
-    Ok(Box::new(dump))
+    Ok(Box::new(Styled {
+        settings,
+        style: dump,
+    }))
 }
 
 /// `dump_modify format` settings (LAMMPS priority: column over int/float
@@ -137,10 +132,7 @@ struct Formats {
 
 /// The dump.
 pub struct CustomDump {
-    id: String,
-    file: String,
     groupbit: u32,
-    settings: DumpSettings,
     names: Vec<String>,
     values: Vec<Value>,
     integer: Vec<bool>,
@@ -254,39 +246,12 @@ impl CustomDump {
     }
 }
 
-impl Dump for CustomDump {
-    fn id(&self) -> &str {
-        &self.id
-    }
-
-    fn style(&self) -> &'static str {
-        "custom"
-    }
-
-    fn file(&self) -> &str {
-        &self.file
-    }
-
-    fn settings(&self) -> &DumpSettings {
-        &self.settings
-    }
-
-    fn settings_mut(&mut self) -> &mut DumpSettings {
-        &mut self.settings
-    }
-
-    fn keywords(&self) -> &'static [&'static str] {
-        KEYWORDS
-    }
+impl DumpStyle for CustomDump {
+    const NAME: &'static str = "custom";
+    const KEYWORDS: &'static [&'static str] = &["format", "time", "units"];
 
     fn modify(&mut self, words: &[&str]) -> std::result::Result<Option<usize>, ArgError> {
-        let yes_no = |k: usize| match words.get(k).copied() {
-            Some("yes") => Ok(true),
-            Some("no") => Ok(false),
-            _ => {
-                Err(ArgError::new(k, format!("{} takes yes or no", words[0])).expected("yes or no"))
-            }
-        };
+        let yes_no = |k: usize| yes_no(words, k);
         let used = match words[0] {
             "time" => {
                 self.time = yes_no(1)?;
@@ -353,7 +318,11 @@ impl Dump for CustomDump {
         Ok(Some(used))
     }
 
-    fn write(&mut self, ev: &mut dyn Evaluator) -> std::result::Result<(), String> {
+    fn write(
+        &mut self,
+        settings: &DumpSettings,
+        ev: &mut dyn Evaluator,
+    ) -> std::result::Result<(), String> {
         let rows = selected(ev.system(), self.groupbit);
         let mut local = Columns::new(vec![1; self.values.len()]);
         for (k, value) in self.values.iter().enumerate() {
@@ -364,7 +333,7 @@ impl Dump for CustomDump {
         }
         let system = ev.system();
         local.tag = rows.iter().map(|&i| system.atoms.tag[i]).collect();
-        let Some(frame) = assemble(local, ev.comm(), self.settings.sort)? else {
+        let Some(frame) = assemble(local, ev.comm(), settings.sort)? else {
             return Ok(());
         };
         let text = self.text(ev.system(), &frame)?;
@@ -373,6 +342,6 @@ impl Dump for CustomDump {
         };
         out.write_all(text.as_bytes())
             .and_then(|()| out.flush())
-            .map_err(|e| format!("cannot write '{}': {e}", self.file))
+            .map_err(|e| format!("cannot write '{}': {e}", settings.file))
     }
 }

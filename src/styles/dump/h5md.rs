@@ -156,21 +156,15 @@ mod writer {
     use crate::output::h5md::{
         Boundary, ExtraData, ExtraField, Frame, FrameBox, H5mdOptions, H5mdWriter, Units,
     };
-    use crate::run::dump::{assemble, Columns, DumpSettings, Schedule};
+    use crate::run::dump::{assemble, yes_no, Columns, DumpSettings, DumpStyle, Styled};
     use crate::run::{ArgError, Dump, Evaluator};
     use crate::system::lattice::Units as UnitStyle;
     use crate::system::System;
     use nalgebra::{Matrix3, Vector3};
 
-    /// The style's own `dump_modify` keywords.
-    const KEYWORDS: &[&str] = &["unwrap"];
-
     /// The dump.
     pub struct H5mdDump {
-        id: String,
-        file: String,
         groupbit: u32,
-        settings: DumpSettings,
         elements: Elements,
         unwrap: bool,
         si: bool,
@@ -209,19 +203,15 @@ mod writer {
         } else {
             None
         };
-        Ok(Box::new(H5mdDump {
-            id: da.id.clone(),
-            file: da.file.clone(),
+        let settings = DumpSettings::new(&da.id, &da.file, da.every, true);
+        let style = H5mdDump {
             groupbit: da.groupbit,
-            settings: DumpSettings {
-                schedule: Schedule::every(da.every),
-                sort: true,
-            },
             elements,
             unwrap: false,
             si: da.system.units == UnitStyle::Si,
             writer,
-        }))
+        };
+        Ok(Box::new(Styled { settings, style }))
     }
 
     /// The three components of column `col` of `frame` as vectors.
@@ -302,43 +292,14 @@ mod writer {
         }
     }
 
-    impl Dump for H5mdDump {
-        fn id(&self) -> &str {
-            &self.id
-        }
-
-        fn style(&self) -> &'static str {
-            "h5md"
-        }
-
-        fn file(&self) -> &str {
-            &self.file
-        }
-
-        fn settings(&self) -> &DumpSettings {
-            &self.settings
-        }
-
-        fn settings_mut(&mut self) -> &mut DumpSettings {
-            &mut self.settings
-        }
-
-        fn keywords(&self) -> &'static [&'static str] {
-            KEYWORDS
-        }
+    impl DumpStyle for H5mdDump {
+        const NAME: &'static str = "h5md";
+        const KEYWORDS: &'static [&'static str] = &["unwrap"];
 
         fn modify(&mut self, words: &[&str]) -> std::result::Result<Option<usize>, ArgError> {
             match words[0] {
                 "unwrap" => {
-                    self.unwrap = match words.get(1).copied() {
-                        Some("yes") => true,
-                        Some("no") => false,
-                        _ => {
-                            return Err(
-                                ArgError::new(1, "unwrap takes yes or no").expected("yes or no")
-                            )
-                        }
-                    };
+                    self.unwrap = yes_no(words, 1)?;
                     Ok(Some(2))
                 }
                 "sort" if words.get(1) == Some(&"id") => Ok(Some(2)),
@@ -350,7 +311,11 @@ mod writer {
             }
         }
 
-        fn write(&mut self, ev: &mut dyn Evaluator) -> std::result::Result<(), String> {
+        fn write(
+            &mut self,
+            _settings: &DumpSettings,
+            ev: &mut dyn Evaluator,
+        ) -> std::result::Result<(), String> {
             let local = self.local(ev)?;
             let Some(frame) = assemble(local, ev.comm(), true)? else {
                 return Ok(());

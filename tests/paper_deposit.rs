@@ -1,0 +1,265 @@
+//! Regression tests of the dumped final heights and runouts (issue 5):
+//! the paper's column collapse (Example 2) for grit and glass at three
+//! aspect ratios each, and one slope collapse (Example 3), each run as a
+//! user runs it, `talus -in inputs/paper/in.X ... -var dump FILE.h5`
+//! (`nsteps auto`: the script stops when the flow is at rest, and the
+//! state at rest is the dump's last frame), then measured by
+//! `talus analyze deposit FILE.h5 --group grain --dx DX --json`, and
+//! compared with tests/reference/paper_deposits.txt.
+//!
+//! Small sizes so that all seven take well under 3 min of CPU in release:
+//! a periodic width of 4 particles for the columns (quasi-2-D collapses;
+//! see tests/paper_column_collapse.rs), a 10 x 4 x 7 column in a 4 cm
+//! channel for the slope.
+//!
+//! Regenerate the references (after a change of physics that is meant to
+//! move them) with one command:
+//! `TALUS_BLESS=1 cargo test --release --test paper_deposit`
+//! which rewrites the file with the commit it was run on.
+
+mod paper_support;
+use paper_support::repo_path;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+use std::sync::Mutex;
+
+const REFERENCE: &str = "tests/reference/paper_deposits.txt";
+const COLUMN: &str = "inputs/paper/in.column_collapse";
+const SLOPE: &str = "inputs/paper/in.slope_collapse";
+
+/// One collapse: its name, script, `-var` overrides, particle spacing and
+/// tolerances.
+///
+/// Tolerances. The runs are bitwise deterministic (any thread count), so
+/// the tolerances do not cover run-to-run noise but *realizations*: any
+/// change of round-off (a summation order in a refactored pair loop, a
+/// renumbering) changes the chaotic details of the front, where single
+/// grains detach and slide away, while the physics stays the same. The
+/// spread was measured by rerunning every case with kappa = 1.0001e5
+/// (and the slope also with a gate speed of 2.0002 m/s) on commit b608ebc:
+/// |runout difference| / dx = 0.9, 1.6, 3.5 (grit a = 0.5, 1, 2), 3.7, 4.4,
+/// 10.3 (glass a = 1, 2, 4), 3.1 and 4.0 (slope); |height difference| =
+/// 0.14, 0.57, 0.69 mm (grit), 0.04, 0.15, < 0.001 mm (glass), 0.27 and
+/// 0.33 mm (slope). Each runout tolerance is that spread times about 1.5,
+/// at least 2 dx; each height tolerance at least twice the spread of its
+/// family (1.5 mm grit, 0.5 mm glass, 1 mm slope): the height is the
+/// sharp test (a change of the wall friction or of the friction law moves
+/// it by millimetres), the runout catches the larger changes.
+struct Case {
+    name: &'static str,
+    script: &'static str,
+    vars: &'static [&'static str],
+    dx: f64,
+    /// Runout tolerance in particle spacings.
+    runout_dx: f64,
+    /// Height tolerance, m.
+    height_m: f64,
+}
+
+const GRIT: &[&str] = &["material", "grit", "width", "0.04", "chunk", "100", "tend", "3"];
+const GLASS: &[&str] = &["material", "glass", "width", "0.02", "chunk", "100", "tend", "3"];
+
+const CASES: [Case; 7] = [
+    Case { name: "grit_a0.5", script: COLUMN, vars: &["aspect", "0.5"], dx: 0.01, runout_dx: 2.0, height_m: 0.0015 },
+    Case { name: "grit_a1", script: COLUMN, vars: &["aspect", "1"], dx: 0.01, runout_dx: 3.0, height_m: 0.0015 },
+    Case { name: "grit_a2", script: COLUMN, vars: &["aspect", "2"], dx: 0.01, runout_dx: 5.0, height_m: 0.0015 },
+    Case { name: "glass_a1", script: COLUMN, vars: &["aspect", "1"], dx: 0.005, runout_dx: 6.0, height_m: 0.0005 },
+    Case { name: "glass_a2", script: COLUMN, vars: &["aspect", "2"], dx: 0.005, runout_dx: 7.0, height_m: 0.0005 },
+    Case { name: "glass_a4", script: COLUMN, vars: &["aspect", "4"], dx: 0.005, runout_dx: 15.0, height_m: 0.0005 },
+    Case {
+        name: "slope_S1",
+        script: SLOPE,
+        vars: &["nx", "10", "ny", "4", "nz", "7", "floor", "0.6", "chunk", "100"],
+        dx: 0.01,
+        runout_dx: 6.0,
+        height_m: 0.001,
+    },
+];
+
+/// The measured deposit of a case.
+#[derive(Clone, Copy, Debug)]
+struct Measured {
+    runout: f64,
+    height: f64,
+    time: f64,
+}
+
+/// The value of `"key": number` in a one-line JSON object.
+fn json_number(json: &str, key: &str) -> f64 {
+    let at = json
+        .find(&format!("\"{key}\":"))
+        .unwrap_or_else(|| panic!("no {key} in {json}"));
+    json[at + key.len() + 3..]
+        .split([',', '}'])
+        .next()
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} is not a number in {json}"))
+}
+
+fn run(case: &Case, dir: &Path) -> Measured {
+    let dump = dir.join(format!("{}.h5", case.name));
+    let dump_text = dump.to_string_lossy().to_string();
+    let material = if case.name.starts_with("grit") {
+        GRIT
+    } else if case.name.starts_with("glass") {
+        GLASS
+    } else {
+        &[]
+    };
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_talus"));
+    cmd.current_dir(repo_path(""))
+        .args([
+            "-in",
+            case.script,
+            "-log",
+            "none",
+            "-nt",
+            "1",
+            "-screen",
+            "none",
+        ])
+        .args(["-var", "dump", &dump_text]);
+    for pair in material.chunks(2).chain(case.vars.chunks(2)) {
+        cmd.args(["-var", pair[0], pair[1]]);
+    }
+    let out = cmd.output().expect("talus runs");
+    assert!(
+        out.status.success(),
+        "{}: talus failed\n{}",
+        case.name,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_talus"))
+        .args([
+            "analyze", "deposit", &dump_text, "--group", "grain", "--json",
+        ])
+        .args(["--dx", &case.dx.to_string()])
+        .output()
+        .expect("talus analyze runs");
+    let json = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{}: analyze failed: {json}{}",
+        case.name,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Measured {
+        runout: json_number(&json, "runout_m"),
+        height: json_number(&json, "height_m"),
+        time: json_number(&json, "time_s"),
+    }
+}
+
+/// Runs every case, two at a time.
+fn measure_all() -> BTreeMap<&'static str, Measured> {
+    let dir = std::env::temp_dir().join(format!("talus-paper-deposit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let queue = Mutex::new(CASES.iter().collect::<Vec<_>>());
+    let results = Mutex::new(BTreeMap::new());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| loop {
+                let Some(case) = queue.lock().unwrap().pop() else {
+                    break;
+                };
+                let m = run(case, &dir);
+                eprintln!(
+                    "{}: runout {:.4} m, height {:.4} m, at rest at {:.3} s",
+                    case.name, m.runout, m.height, m.time
+                );
+                results.lock().unwrap().insert(case.name, m);
+            });
+        }
+    });
+    std::fs::remove_dir_all(&dir).ok();
+    results.into_inner().unwrap()
+}
+
+/// `name runout height time` lines of the reference file.
+fn reference() -> BTreeMap<String, [f64; 3]> {
+    let text = std::fs::read_to_string(repo_path(REFERENCE)).expect("reference file");
+    text.lines()
+        .map(|l| l.split('#').next().unwrap().trim())
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            let v = |k: usize| w[k].parse::<f64>().expect("a number");
+            (w[0].to_string(), [v(1), v(2), v(3)])
+        })
+        .collect()
+}
+
+fn bless(results: &BTreeMap<&'static str, Measured>) {
+    let commit = Command::new("git")
+        .args(["rev-parse", "--short", "HEAD"])
+        .current_dir(repo_path(""))
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into());
+    let dirty = Command::new("git")
+        .args(["status", "--porcelain", "--untracked-files=no"])
+        .current_dir(repo_path(""))
+        .output()
+        .is_ok_and(|o| !o.stdout.is_empty());
+    let mut text = format!(
+        "# Final runout and height of the paper's collapses, measured by\n\
+         # `talus analyze deposit DUMP --group grain --dx DX --json` on the h5md dump\n\
+         # of the grains (last frame: the state at rest). Cases and tolerances are in\n\
+         # tests/paper_deposit.rs. Generated on commit {commit}{} by\n\
+         #   TALUS_BLESS=1 cargo test --release --test paper_deposit\n\
+         # case        runout_m  height_m  time_s\n",
+        if dirty {
+            " (with uncommitted changes)"
+        } else {
+            ""
+        }
+    );
+    for case in &CASES {
+        let m = results[case.name];
+        text += &format!(
+            "{:<12} {:.5}  {:.5}  {:.4}\n",
+            case.name, m.runout, m.height, m.time
+        );
+    }
+    std::fs::write(repo_path(REFERENCE), text).expect("write the reference");
+    eprintln!("wrote {REFERENCE} (commit {commit})");
+}
+
+#[test]
+fn final_heights_and_runouts_match_the_reference() {
+    let results = measure_all();
+    if std::env::var_os("TALUS_BLESS").is_some() {
+        bless(&results);
+    }
+    let reference = reference();
+    let mut failures = Vec::new();
+    for case in &CASES {
+        let m = results[case.name];
+        let [runout, height, _] = reference
+            .get(case.name)
+            .unwrap_or_else(|| panic!("{} is not in {REFERENCE}", case.name));
+        // Tolerances: see `Case`.
+        let (tl, th) = (case.runout_dx * case.dx, case.height_m);
+        if (m.runout - runout).abs() > tl + 1e-9 {
+            failures.push(format!(
+                "{}: runout {:.5} m, reference {runout:.5} +- {tl} m",
+                case.name, m.runout
+            ));
+        }
+        if (m.height - height).abs() > th + 1e-9 {
+            failures.push(format!(
+                "{}: height {:.5} m, reference {height:.5} +- {th} m",
+                case.name, m.height
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{}\n(TALUS_BLESS=1 regenerates {REFERENCE})",
+        failures.join("\n")
+    );
+}
