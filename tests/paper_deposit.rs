@@ -42,10 +42,17 @@ const SLOPE: &str = "inputs/paper/in.slope_collapse";
 /// 10.3 (glass a = 1, 2, 4), 3.1 and 4.0 (slope); |height difference| =
 /// 0.14, 0.57, 0.69 mm (grit), 0.04, 0.15, < 0.001 mm (glass), 0.27 and
 /// 0.33 mm (slope). Each runout tolerance is that spread times about 1.5,
-/// at least 2 dx; each height tolerance at least twice the spread of its
-/// family (1.5 mm grit, 0.5 mm glass, 1 mm slope): the height is the
-/// sharp test (a change of the wall friction or of the friction law moves
-/// it by millimetres), the runout catches the larger changes.
+/// at least 2 dx; each height tolerance twice its spread, at least 0.5 mm.
+/// One or two realizations per case estimate the spread only roughly.
+///
+/// What the tolerances catch (measured on the same commit): the wall
+/// friction mu_b 0.263 -> 0.3 moves the glass a = 2 height by +0.70 mm
+/// (caught), the grit friction mu 0.74 -> 0.8 the grit a = 1 height by
+/// +2.0 mm (caught); mu_b 0.335 -> 0.4 moves the grit a = 1 height by
+/// +1.07 mm and its runout by -1.6 dx (inside that case's tolerances: a
+/// change that small shows in the glass cases, not in grit a = 1). The
+/// runout tolerances catch only large changes; the heights are the sharp
+/// test.
 struct Case {
     name: &'static str,
     script: &'static str,
@@ -57,23 +64,71 @@ struct Case {
     height_m: f64,
 }
 
-const GRIT: &[&str] = &["material", "grit", "width", "0.04", "chunk", "100", "tend", "3"];
-const GLASS: &[&str] = &["material", "glass", "width", "0.02", "chunk", "100", "tend", "3"];
+const GRIT: &[&str] = &[
+    "material", "grit", "width", "0.04", "chunk", "100", "tend", "3",
+];
+const GLASS: &[&str] = &[
+    "material", "glass", "width", "0.02", "chunk", "100", "tend", "3",
+];
 
 const CASES: [Case; 7] = [
-    Case { name: "grit_a0.5", script: COLUMN, vars: &["aspect", "0.5"], dx: 0.01, runout_dx: 2.0, height_m: 0.0015 },
-    Case { name: "grit_a1", script: COLUMN, vars: &["aspect", "1"], dx: 0.01, runout_dx: 3.0, height_m: 0.0015 },
-    Case { name: "grit_a2", script: COLUMN, vars: &["aspect", "2"], dx: 0.01, runout_dx: 5.0, height_m: 0.0015 },
-    Case { name: "glass_a1", script: COLUMN, vars: &["aspect", "1"], dx: 0.005, runout_dx: 6.0, height_m: 0.0005 },
-    Case { name: "glass_a2", script: COLUMN, vars: &["aspect", "2"], dx: 0.005, runout_dx: 7.0, height_m: 0.0005 },
-    Case { name: "glass_a4", script: COLUMN, vars: &["aspect", "4"], dx: 0.005, runout_dx: 15.0, height_m: 0.0005 },
+    Case {
+        name: "grit_a0.5",
+        script: COLUMN,
+        vars: &["aspect", "0.5"],
+        dx: 0.01,
+        runout_dx: 2.0,
+        height_m: 0.0005,
+    },
+    Case {
+        name: "grit_a1",
+        script: COLUMN,
+        vars: &["aspect", "1"],
+        dx: 0.01,
+        runout_dx: 3.0,
+        height_m: 0.0012,
+    },
+    Case {
+        name: "grit_a2",
+        script: COLUMN,
+        vars: &["aspect", "2"],
+        dx: 0.01,
+        runout_dx: 5.0,
+        height_m: 0.0014,
+    },
+    Case {
+        name: "glass_a1",
+        script: COLUMN,
+        vars: &["aspect", "1"],
+        dx: 0.005,
+        runout_dx: 6.0,
+        height_m: 0.0005,
+    },
+    Case {
+        name: "glass_a2",
+        script: COLUMN,
+        vars: &["aspect", "2"],
+        dx: 0.005,
+        runout_dx: 7.0,
+        height_m: 0.0005,
+    },
+    Case {
+        name: "glass_a4",
+        script: COLUMN,
+        vars: &["aspect", "4"],
+        dx: 0.005,
+        runout_dx: 15.0,
+        height_m: 0.0005,
+    },
     Case {
         name: "slope_S1",
         script: SLOPE,
-        vars: &["nx", "10", "ny", "4", "nz", "7", "floor", "0.6", "chunk", "100"],
+        vars: &[
+            "nx", "10", "ny", "4", "nz", "7", "floor", "0.6", "chunk", "100",
+        ],
         dx: 0.01,
         runout_dx: 6.0,
-        height_m: 0.001,
+        height_m: 0.0007,
     },
 ];
 
