@@ -37,7 +37,9 @@ fn deposit_of_a_known_heap() {
     let id: Vec<i64> = (1..=n as i64).collect();
     let species = vec![1u32; n];
     let mut w = H5mdWriter::create(&path, "all", H5mdOptions::default()).unwrap();
-    for (step, time) in [(0, 0.0), (100, 0.25)] {
+    // Frame 2 lost the two flung particles (deleted atoms): the writer pads
+    // it with id -1 rows, which the analysis skips.
+    for (step, time, keep) in [(0, 0.0, n), (100, 0.25, n), (200, 0.5, n - 2)] {
         let frame = Frame {
             step,
             time,
@@ -51,9 +53,9 @@ fn deposit_of_a_known_heap() {
                     Boundary::NonPeriodic,
                 ],
             },
-            id: &id,
-            species: &species,
-            position: &x,
+            id: &id[..keep],
+            species: &species[..keep],
+            position: &x[..keep],
             velocity: None,
             force: None,
             image: None,
@@ -62,23 +64,38 @@ fn deposit_of_a_known_heap() {
         w.append_frame(&frame).unwrap();
     }
     w.close().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_talus"))
-        .args([
-            "analyze",
-            "deposit",
-            path.to_str().unwrap(),
-            "--dx",
-            "0.01",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
+    let analyze = |frame: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_talus"))
+            .args([
+                "analyze",
+                "deposit",
+                path.to_str().unwrap(),
+                "--dx",
+                "0.01",
+                "--json",
+                "--frame",
+                frame,
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let last = analyze("last");
+    assert!(last.contains("\"frame\": 2,"), "{last}");
     assert!(
-        out.status.success(),
-        "{text}{}",
-        String::from_utf8_lossy(&out.stderr)
+        last.contains(&format!("\"particles\": {}, \"ignored\": 0", n - 2)),
+        "{last}"
     );
+    assert!(
+        last.contains("\"runout_m\": 1.95e-1, \"height_m\": 1.95e-1"),
+        "{last}"
+    );
+    let text = analyze("1");
     let field = |key: &str| -> f64 {
         let at = text
             .find(&format!("\"{key}\": "))
