@@ -501,7 +501,7 @@ impl H5mdWriter {
             return Err(self.err(&format!("time {} is not finite", frame.time)));
         }
         let n = frame.id.len();
-        if n == 0 {
+        if n == 0 && self.layout.is_none() {
             return Err(self.err("the dumped group has no atoms"));
         }
         let mut lengths = vec![
