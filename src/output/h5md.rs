@@ -1790,9 +1790,14 @@ mod tests {
         let e1 = d1.extras();
         w.append_frame(&d1.frame(&e1, 3))
             .expect("frame 1, one atom fewer");
+        let d2 = Data::new(0, 2);
+        let e2 = d2.extras();
+        w.append_frame(&d2.frame(&e2, 3))
+            .expect("frame 2, no atoms left");
         w.close().expect("close");
         let reader = H5mdReader::open(&path, "all").expect("reader");
-        assert_eq!(reader.frame_count(), 2);
+        assert_eq!(reader.frame_count(), 3);
+        assert_eq!(reader.read_i64("id", 2).expect("id").1, [PAD_ID; N]);
         let (_, id) = reader.read_i64("id", 1).expect("id");
         assert_eq!(id, [1, 4, 7, PAD_ID]);
         let x = reader.positions(1).expect("positions");
