@@ -455,7 +455,8 @@ impl RunMonitor for SimMonitor<'_> {
             at.last || at.engine_stop.is_some(),
         );
         let dumps = dump::any_due(&engine.dumps, system.step, false);
-        if !evaluates && !due && !dumps {
+        let restart = self.sim.restart.due(system.step);
+        if !evaluates && !due && !dumps && !restart {
             return Ok(None);
         }
         self.inside(engine, system, |m| {
@@ -464,8 +465,12 @@ impl RunMonitor for SimMonitor<'_> {
             } else {
                 None
             };
+            // LAMMPS's order: dumps, restart files, thermo.
             if dumps {
                 m.write_dumps(false)?;
+            }
+            if restart {
+                super::restart::write_periodic(m.sim).map_err(RunError::Output)?;
             }
             if due || stop.is_some() {
                 m.thermo_line()?;

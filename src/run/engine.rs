@@ -130,6 +130,10 @@ pub struct Engine {
     pub halted: bool,
     /// Dumps in the order they were defined (written by the run monitor).
     pub dumps: Vec<Box<dyn super::dump::Dump>>,
+    /// Steps that are a multiple of one of these always re-neighbour, so
+    /// that atoms are wrapped into the box when a restart file is written
+    /// there (LAMMPS `Neighbor::decide`, restart check).
+    pub reneighbor_every: Vec<u64>,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -153,6 +157,7 @@ impl Default for Engine {
             thermo: ThermoStyle::default(),
             halted: false,
             dumps: Vec::new(),
+            reneighbor_every: Vec::new(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
@@ -467,15 +472,18 @@ impl Engine {
         check_atoms(&system.atoms, system.domain.as_ref(), next, false)?;
 
         self.steps_since_build += 1;
+        let forced = (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
         let rebuild = pair.is_some() && {
             let list = &self.list;
             let x = &system.atoms.x[..system.atoms.nlocal];
             let half = 0.5 * self.skin;
-            self.neighbor
-                .policy
-                .should_rebuild(self.steps_since_build, || {
-                    comm.allreduce_or(list.max_displacement_sq(x) > half * half)
-                })
+            forced
+                || self
+                    .neighbor
+                    .policy
+                    .should_rebuild(self.steps_since_build, || {
+                        comm.allreduce_or(list.max_displacement_sq(x) > half * half)
+                    })
         };
         if rebuild {
             self.reneighbor(system).map_err(|e| at_step(e, next))?;
