@@ -37,9 +37,11 @@ const SLOPE: &str = "inputs/paper/in.slope_collapse";
 /// renumbering) changes the chaotic details of the front, where single
 /// grains detach and slide away, while the physics stays the same. The
 /// spread was measured by rerunning every case with kappa = 1.0001e5
-/// (and the slope also with a gate speed of 2.0002 m/s) on commit b608ebc:
-/// |runout difference| / dx = 0.9, 1.6, 3.5 (grit a = 0.5, 1, 2), 3.7, 4.4,
-/// 10.3 (glass a = 1, 2, 4), 3.1 and 4.0 (slope); |height difference| =
+/// (and the slope also with a gate speed of 2.0002 m/s) on commit b608ebc
+/// (the physics of the reference commit), measured with the deposit rule
+/// of the reference commit (n_min = 2 for these 4-row dumps):
+/// |runout difference| / dx = 0.9, 1.2, 2.0 (grit a = 0.5, 1, 2), 3.7, 4.4,
+/// 13.0 (glass a = 1, 2, 4), 3.4 and 2.3 (slope); |height difference| =
 /// 0.14, 0.57, 0.69 mm (grit), 0.04, 0.15, < 0.001 mm (glass), 0.27 and
 /// 0.33 mm (slope). Each runout tolerance is that spread times about 1.5,
 /// at least 2 dx; each height tolerance twice its spread, at least 0.5 mm.
@@ -49,10 +51,8 @@ const SLOPE: &str = "inputs/paper/in.slope_collapse";
 /// friction mu_b 0.263 -> 0.3 moves the glass a = 2 height by +0.70 mm
 /// (caught), the grit friction mu 0.74 -> 0.8 the grit a = 1 height by
 /// +2.0 mm (caught); mu_b 0.335 -> 0.4 moves the grit a = 1 height by
-/// +1.07 mm and its runout by -1.6 dx (inside that case's tolerances: a
-/// change that small shows in the glass cases, not in grit a = 1). The
-/// runout tolerances catch only large changes; the heights are the sharp
-/// test.
+/// +1.07 mm (inside its 1.2 mm) and its runout by -3.7 dx (caught, 3 dx).
+/// The heights are the sharp test; the runouts catch larger changes.
 struct Case {
     name: &'static str,
     script: &'static str,
@@ -117,7 +117,7 @@ const CASES: [Case; 7] = [
         script: COLUMN,
         vars: &["aspect", "4"],
         dx: 0.005,
-        runout_dx: 15.0,
+        runout_dx: 20.0,
         height_m: 0.0005,
     },
     Case {
