@@ -77,6 +77,17 @@ fn read_values(r: &Reader, _: &str, _: usize) -> Result<(Vec<usize>, Vec<f64>), 
     match *r {}
 }
 
+/// The ids of `frame`, `None` when the dump has no `id` element.
+#[cfg(feature = "hdf5")]
+fn read_ids(r: &Reader, frame: usize) -> Option<Vec<i64>> {
+    r.read_i64("id", frame).ok().map(|(_, ids)| ids)
+}
+
+#[cfg(not(feature = "hdf5"))]
+fn read_ids(r: &Reader, _: usize) -> Option<Vec<i64>> {
+    match *r {}
+}
+
 impl Dump {
     /// Opens `o.file` at group `o.group` (default: the only group of the
     /// file, else `all`).
@@ -166,9 +177,17 @@ impl Dump {
                 self.path
             )));
         }
+        // Rows with a negative id pad a frame written after atoms were
+        // deleted (docs/commands/dump_h5md.md): they hold no particle.
+        let ids = read_ids(&self.reader, frame);
         Ok(values
             .chunks_exact(d)
-            .map(|c| Vector3::new(c[0], c[1], if d == 3 { c[2] } else { 0.0 }))
+            .enumerate()
+            .filter(|(k, _)| {
+                ids.as_ref()
+                    .is_none_or(|ids| ids.get(*k).is_none_or(|&id| id >= 0))
+            })
+            .map(|(_, c)| Vector3::new(c[0], c[1], if d == 3 { c[2] } else { 0.0 }))
             .collect())
     }
 

@@ -133,6 +133,8 @@ pub struct Engine {
     pub ghost_cutoff: Option<f64>,
     /// Time spent in each part of the current run on this rank.
     pub timers: Timers,
+    /// Dumps in the order they were defined (written by the run monitor).
+    pub dumps: Vec<Box<dyn super::dump::Dump>>,
     /// Steps that are a multiple of one of these always re-neighbour, so
     /// that atoms are wrapped into the box when a restart file is written
     /// there (LAMMPS `Neighbor::decide`, restart check).
@@ -161,6 +163,7 @@ impl Default for Engine {
             halted: false,
             ghost_cutoff: None,
             timers: Timers::default(),
+            dumps: Vec::new(),
             reneighbor_every: Vec::new(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
