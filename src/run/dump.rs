@@ -245,22 +245,55 @@ impl Columns {
 /// other ranks.
 ///
 /// This is where a parallel run gathers: with one rank the frame is the
-/// local columns. With several, the columns of each rank are to be
-/// gathered to rank 0 here (a `Comm` gather of the tags and of each
-/// column, concatenated in rank order, then sorted), so that every style
-/// writes one file ordered by tag whatever the number of ranks.
+/// local columns. With several, every rank packs its atoms as rows (the
+/// tag, then each column's numbers), the rows are gathered in rank order
+/// and rank 0 unpacks them, so that every style writes one file ordered by
+/// tag whatever the number of ranks. The gather holds the whole frame on
+/// every rank for a moment (docs/parallel.md names this limit).
 pub fn assemble(local: Columns, comm: &dyn Comm, sort: bool) -> Result<Option<Columns>, String> {
-    if comm.size() > 1 {
-        return Err(format!(
-            "dumps need a gather to rank 0, which this build of talus does not have yet ({} ranks)",
-            comm.size()
-        ));
-    }
-    let mut frame = local;
+    let mut frame = if comm.size() > 1 {
+        let gathered = comm.allgather(&local.rows());
+        if comm.rank() != 0 {
+            return Ok(None);
+        }
+        Columns::from_rows(local.widths, &gathered)
+    } else {
+        local
+    };
     if sort {
         frame.sort_by_tag();
     }
     Ok(Some(frame))
+}
+
+impl Columns {
+    /// The atoms as rows of numbers: the tag (exact in an `f64` below
+    /// 2^53), then each column's numbers.
+    fn rows(&self) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.len() * (1 + self.widths.iter().sum::<usize>()));
+        for (i, &tag) in self.tag.iter().enumerate() {
+            out.push(tag as f64);
+            for (w, col) in self.widths.iter().zip(&self.values) {
+                out.extend_from_slice(&col[i * w..(i + 1) * w]);
+            }
+        }
+        out
+    }
+
+    /// Columns of the given widths from rows made by [`Columns::rows`].
+    fn from_rows(widths: Vec<usize>, rows: &[f64]) -> Self {
+        let mut c = Columns::new(widths);
+        let row = 1 + c.widths.iter().sum::<usize>();
+        for r in rows.chunks_exact(row) {
+            c.tag.push(r[0] as i64);
+            let mut k = 1;
+            for (w, col) in c.widths.iter().zip(c.values.iter_mut()) {
+                col.extend_from_slice(&r[k..k + w]);
+                k += w;
+            }
+        }
+        c
+    }
 }
 
 #[cfg(test)]
@@ -296,5 +329,16 @@ mod tests {
         assert_eq!(c.tag, [1, 2, 3]);
         assert_eq!(c.values[0], [10.0, 20.0, 30.0]);
         assert_eq!(c.values[1], [1.0, 1.1, 1.2, 2.0, 2.1, 2.2, 3.0, 3.1, 3.2]);
+    }
+
+    #[test]
+    fn rows_round_trip_keeps_every_number() {
+        let mut c = Columns::new(vec![1, 3]);
+        c.tag = vec![7, 2];
+        c.values[0] = vec![0.5, -1.5];
+        c.values[1] = vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let back = Columns::from_rows(c.widths.clone(), &c.rows());
+        assert_eq!(back.tag, c.tag);
+        assert_eq!(back.values, c.values);
     }
 }
