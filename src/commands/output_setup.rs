@@ -69,6 +69,8 @@ fn compute(sim: &mut Simulation, args: &Args) -> Result<()> {
     let group = args.str(1, "a group")?.to_string();
     let groupbit = group_bit(sim, args, 1)?;
     let style = args.str(2, "a compute style")?;
+    let style =
+        crate::commands::atom_util::current_sph_name(&mut sim.console, "compute style", style);
     let entry = compute_registry::find(style)
         .ok_or_else(|| unknown_style(args, 2, "compute", compute_registry::names()))?;
     let made = {

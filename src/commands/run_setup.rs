@@ -184,6 +184,7 @@ fn fix(sim: &mut Simulation, args: &Args) -> Result<()> {
     let group = args.str(1, "a group")?.to_string();
     let groupbit = group_bit(sim, args, 1)?;
     let style = args.str(2, "a fix style")?;
+    let style = crate::commands::atom_util::current_sph_name(&mut sim.console, "fix style", style);
     let entry = fix_registry::find(style)
         .ok_or_else(|| unknown_style(args, 2, "fix", fix_registry::names()))?;
     let existing = sim.engine.fixes.iter().position(|f| f.id() == id);

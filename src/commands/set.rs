@@ -66,10 +66,14 @@ fn set(sim: &mut Simulation, args: &Args) -> Result<()> {
     let mut moved = false;
     let mut i = 2;
     while i < args.len() {
-        let k = args
-            .choice(i, "set keyword", KEYWORDS)
-            .map_err(|_| unknown_keyword(args, i, KEYWORDS))?;
-        let key = KEYWORDS[k];
+        let word = args.str(i, "a set keyword")?;
+        let word =
+            crate::commands::atom_util::current_sph_name(&mut sim.console, "set keyword", word);
+        let key = KEYWORDS
+            .iter()
+            .copied()
+            .find(|k| *k == word)
+            .ok_or_else(|| unknown_keyword(args, i, KEYWORDS))?;
         if key == "image" {
             let mut flags = [None; 3];
             for (d, flag) in flags.iter_mut().enumerate() {

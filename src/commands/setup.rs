@@ -147,6 +147,7 @@ const ATOM_STYLES: &[&str] = &["sph", "atomic"];
 fn atom_style(sim: &mut Simulation, args: &Args) -> Result<()> {
     args.count(1, 1)?;
     let name = args.str(0, "an atom style")?;
+    let name = crate::commands::atom_util::current_sph_name(&mut sim.console, "atom style", name);
     if !ATOM_STYLES.contains(&name) {
         let mut e = args
             .error_at(0, format!("atom style '{name}' is not supported by talus"))

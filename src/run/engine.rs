@@ -354,7 +354,7 @@ impl Engine {
             |f, ctx| f.setup_pre_force(ctx),
         );
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system)?;
+        self.compute_forces(system, system.step)?;
         each_fix(
             &mut self.fixes,
             Hooks::NONE,
@@ -413,13 +413,17 @@ impl Engine {
         Ok(())
     }
 
-    /// Clears forces and runs the pair passes, forwarding between them.
-    fn compute_forces(&mut self, system: &mut System) -> Result<(), RunError> {
-        system
-            .atoms
+    /// Clears forces and the SPH rates `drho`, `desph` (LAMMPS
+    /// `force_clear`) and runs the pair passes for the forces of step
+    /// `force_step`, forwarding between them.
+    fn compute_forces(&mut self, system: &mut System, force_step: u64) -> Result<(), RunError> {
+        let atoms = &mut system.atoms;
+        atoms
             .f
             .par_iter_mut()
             .for_each(|f| *f = nalgebra::Vector3::zeros());
+        atoms.drho.par_iter_mut().for_each(|d| *d = 0.0);
+        atoms.desph.par_iter_mut().for_each(|d| *d = 0.0);
         let Some(pair) = self.pair.as_deref() else {
             return Ok(());
         };
@@ -431,6 +435,7 @@ impl Engine {
                 walls: &self.walls,
                 dimension: system.dimension,
                 step: system.step,
+                force_step,
             };
             pair.compute(k, &mut ctx)?;
             self.comm.forward(&mut system.atoms, pair.forward_after(k));
@@ -497,7 +502,8 @@ impl Engine {
             .iter()
             .fold(Fields::NONE, |acc, f| acc | f.forward_fields());
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system).map_err(|e| at_step(e, next))?;
+        self.compute_forces(system, next)
+            .map_err(|e| at_step(e, next))?;
 
         let pair = self.pair.as_deref();
         let comm = self.comm.as_ref();

@@ -22,7 +22,7 @@ pub use compute::{Chunks, Compute, ComputeInfo};
 pub use engine::{Engine, NeighborSettings, RunOptions, RunSummary};
 pub use fix::{Fix, FixContext, Hooks};
 pub use monitor::{Evaluator, Quantity, RunMonitor, Stop};
-pub use pair::{Pair, PairContext};
+pub use pair::{Pair, PairContext, TypeMask};
 
 use crate::comm::CommError;
 use crate::neighbor::NeighborError;

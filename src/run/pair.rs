@@ -25,6 +25,48 @@ pub struct PairContext<'a> {
     pub dimension: usize,
     /// The step being computed (for messages).
     pub step: u64,
+    /// The step whose forces this evaluation computes (LAMMPS
+    /// `update->ntimestep`): the current step at the set-up of a run, the
+    /// new step during a step.
+    pub force_step: u64,
+}
+
+/// A set of type pairs `(i, j)`, symmetric, types from 1: the pairs a
+/// sub-style of `pair_style hybrid` computes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TypeMask {
+    ntypes: usize,
+    on: Vec<bool>,
+}
+
+impl TypeMask {
+    /// No pair of `ntypes` types.
+    pub fn new(ntypes: usize) -> Self {
+        TypeMask {
+            ntypes,
+            on: vec![false; (ntypes + 1) * (ntypes + 1)],
+        }
+    }
+
+    /// Number of types.
+    pub fn ntypes(&self) -> usize {
+        self.ntypes
+    }
+
+    /// Adds or removes the pair `(i, j)` (and `(j, i)`).
+    pub fn set(&mut self, i: u32, j: u32, on: bool) {
+        let n = self.ntypes + 1;
+        let (i, j) = (i as usize, j as usize);
+        self.on[i * n + j] = on;
+        self.on[j * n + i] = on;
+    }
+
+    /// Whether `(i, j)` is in the set (false for types beyond `ntypes`).
+    pub fn get(&self, i: u32, j: u32) -> bool {
+        let n = self.ntypes + 1;
+        let (i, j) = (i as usize, j as usize);
+        i < n && j < n && self.on[i * n + j]
+    }
 }
 
 /// A pair style. Its passes are gathers: each local atom sums over its
@@ -67,6 +109,11 @@ pub trait Pair: Send + Sync {
     fn timestep_limits(&self, _atoms: &Atoms, _groupbit: u32) -> TimestepLimits {
         TimestepLimits::UNLIMITED
     }
+
+    /// As a sub-style of `pair_style hybrid`: compute only the type pairs
+    /// of `mask` and check only their coefficients in `init`. Called before
+    /// every `init`. The default ignores it (the style computes every pair).
+    fn restrict(&mut self, _mask: &TypeMask) {}
 
     /// One line describing the coefficients of the styles, for the log.
     fn describe(&self) -> String {

@@ -164,6 +164,16 @@ pub fn mvv2e(units: Units) -> f64 {
     }
 }
 
+/// LAMMPS `force->ftm2v`: force / mass * time to velocity units.
+pub fn ftm2v(units: Units) -> f64 {
+    match units {
+        Units::Real => 1.0 / 48.88821291 / 48.88821291,
+        Units::Metal => 1.0 / 1.0364269e-4,
+        Units::Electron => 0.937582899,
+        _ => 1.0,
+    }
+}
+
 /// A format chosen with `thermo_modify format`, applied to one value.
 pub type UserFormat = Arc<dyn Fn(f64) -> String + Send + Sync>;
 

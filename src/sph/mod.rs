@@ -15,6 +15,7 @@ pub mod error;
 pub mod friction;
 pub mod gradient;
 pub mod kernel;
+pub mod lammps_sph;
 pub mod lucy;
 pub mod material;
 pub mod momentum;

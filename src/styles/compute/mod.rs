@@ -6,5 +6,7 @@ pub mod ke;
 pub mod property_atom;
 pub mod reduce;
 pub mod registry;
+pub mod sph_e_atom;
 pub mod sph_rho_atom;
+pub mod sph_t_atom;
 pub mod stress_atom;

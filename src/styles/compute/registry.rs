@@ -1,6 +1,8 @@
 //! Compute styles by name.
 
-use super::{chunk_atom, ke, property_atom, reduce, sph_rho_atom, stress_atom};
+use super::{
+    chunk_atom, ke, property_atom, reduce, sph_e_atom, sph_rho_atom, sph_t_atom, stress_atom,
+};
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
 use crate::run::monitor::Defined;
@@ -46,7 +48,9 @@ pub const COMPUTE_STYLES: &[ComputeStyleEntry] = &[
     ke::ENTRY,
     property_atom::ENTRY,
     reduce::ENTRY,
+    sph_e_atom::ENTRY,
     sph_rho_atom::ENTRY,
+    sph_t_atom::ENTRY,
     stress_atom::ENTRY,
 ];
 

@@ -1,11 +1,15 @@
-//! `compute ID GROUP sph/rho/atom`: the SPH density of each atom of the
-//! group (a per-atom vector, 0 outside the group), LAMMPS
-//! `compute sph/rho/atom`. For granular SPH this is the Shepard-filtered
-//! density of Eq. 14.
+//! `compute ID GROUP sph/rho/atom` (old name `meso/rho/atom`): the SPH
+//! density of each atom of the group (a per-atom vector, 0 outside the
+//! group), LAMMPS `compute sph/rho/atom`. For granular SPH this is the
+//! Shepard-filtered density of Eq. 14; for LAMMPS's SPH styles the density
+//! that `fix sph` integrates (or `pair_style sph/rhosum` sums).
+//!
+//! [`SphAtomField`] serves `sph/e/atom` and `sph/t/atom` too.
 
 use super::registry::{ComputeArgs, ComputeStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
 use crate::run::{Compute, ComputeInfo, Evaluator};
+use crate::system::atoms::Atoms;
 
 /// The registry entry.
 pub const ENTRY: ComputeStyleEntry = ComputeStyleEntry {
@@ -16,29 +20,45 @@ pub const ENTRY: ComputeStyleEntry = ComputeStyleEntry {
 };
 
 fn create(ca: &ComputeArgs) -> Result<Box<dyn Compute>> {
-    ca.args.count(FIRST, FIRST)?;
-    Ok(Box::new(SphRhoAtom {
-        id: ca.id.clone(),
-        group: ca.group.clone(),
-        groupbit: ca.groupbit,
-    }))
+    SphAtomField::create(ca, "sph/rho/atom", |a, i| a.rho[i])
 }
 
-/// The compute.
+/// A per-atom SPH value `value(atoms, i)` of the atoms of a group (0
+/// outside it).
 #[derive(Clone, Debug)]
-pub struct SphRhoAtom {
+pub struct SphAtomField {
     id: String,
     group: String,
     groupbit: u32,
+    style: &'static str,
+    value: fn(&Atoms, usize) -> f64,
 }
 
-impl Compute for SphRhoAtom {
+impl SphAtomField {
+    /// The compute of `ca` (no style arguments).
+    pub fn create(
+        ca: &ComputeArgs,
+        style: &'static str,
+        value: fn(&Atoms, usize) -> f64,
+    ) -> Result<Box<dyn Compute>> {
+        ca.args.count(FIRST, FIRST)?;
+        Ok(Box::new(SphAtomField {
+            id: ca.id.clone(),
+            group: ca.group.clone(),
+            groupbit: ca.groupbit,
+            style,
+            value,
+        }))
+    }
+}
+
+impl Compute for SphAtomField {
     fn id(&self) -> &str {
         &self.id
     }
 
     fn style(&self) -> &'static str {
-        "sph/rho/atom"
+        self.style
     }
 
     fn group(&self) -> &str {
@@ -59,15 +79,15 @@ impl Compute for SphRhoAtom {
     ) -> std::result::Result<Vec<f64>, String> {
         if column.is_some() {
             return Err(format!(
-                "c_{}[i]: compute sph/rho/atom has one value per atom, not columns",
-                self.id
+                "c_{}[i]: compute {} has one value per atom, not columns",
+                self.id, self.style
             ));
         }
         let a = &ev.system().atoms;
         Ok((0..a.nlocal)
             .map(|i| {
                 if a.mask[i] & self.groupbit != 0 {
-                    a.rho[i]
+                    (self.value)(a, i)
                 } else {
                     0.0
                 }

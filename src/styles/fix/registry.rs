@@ -1,7 +1,8 @@
 //! Fix styles by name.
 
 use super::{
-    ave_chunk, ave_time, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular, sph_wall,
+    ave_chunk, ave_time, dt_reset, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph,
+    sph_granular, sph_stationary, sph_wall,
 };
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
@@ -47,13 +48,16 @@ pub struct FixStyleEntry {
 pub const FIX_STYLES: &[FixStyleEntry] = &[
     ave_chunk::ENTRY,
     ave_time::ENTRY,
+    dt_reset::ENTRY,
     dt_sph::ENTRY,
     enforce2d::ENTRY,
     gravity::ENTRY,
     halt::ENTRY,
     r#move::ENTRY,
     setforce::ENTRY,
+    sph::ENTRY,
     sph_granular::ENTRY,
+    sph_stationary::ENTRY,
     sph_wall::ENTRY,
 ];
 

@@ -1,6 +1,9 @@
 //! Pair styles by name.
 
 use super::sph_granular::SphGranular;
+use super::{
+    hybrid, sph_heatconduction, sph_idealgas, sph_rhosum, sph_taitwater, sph_taitwater_morris,
+};
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
 use crate::run::Pair;
@@ -20,12 +23,21 @@ pub struct PairStyleEntry {
 }
 
 /// All pair styles.
-pub const PAIR_STYLES: &[PairStyleEntry] = &[PairStyleEntry {
-    name: "sph/granular",
-    usage: "pair_style sph/granular H",
-    summary: "granular SPH of Hurley & Andrade (2017), cubic spline with smoothing length H",
-    create: create_sph_granular,
-}];
+pub const PAIR_STYLES: &[PairStyleEntry] = &[
+    hybrid::ENTRY,
+    hybrid::ENTRY_OVERLAY,
+    PairStyleEntry {
+        name: "sph/granular",
+        usage: "pair_style sph/granular H",
+        summary: "granular SPH of Hurley & Andrade (2017), cubic spline with smoothing length H",
+        create: create_sph_granular,
+    },
+    sph_heatconduction::ENTRY,
+    sph_idealgas::ENTRY,
+    sph_rhosum::ENTRY,
+    sph_taitwater::ENTRY,
+    sph_taitwater_morris::ENTRY,
+];
 
 /// The style called `name`.
 pub fn find(name: &str) -> Option<&'static PairStyleEntry> {

@@ -1,0 +1,224 @@
+//! The pair terms of LAMMPS's SPH package (`pair_style sph/*`), written
+//! from the package's user guide and manual pages so that stock LAMMPS SPH
+//! scripts give the same answers in talus.
+//!
+//! Conventions (all checked against stock LAMMPS in
+//! `tests/lammps_compare.rs`):
+//! - the pair cutoff `h` is the kernel *support*; forces use the Lucy
+//!   kernel ([`super::Lucy`]) through `F(r) = (dW/dr)/r`
+//!   ([`lucy_dw_over_r`]), so that a pair force is `F(r) (x_i - x_j)`;
+//! - the summation density of `sph/rhosum` uses the quartic kernel
+//!   `W = n_d (1 - r^2/h^2)^4` ([`quartic_w`]), self term included;
+//! - pressures enter as `p/rho^2` per atom: Tait
+//!   `p = B ((rho/rho0)^7 - 1)` with `B = c0^2 rho0 / 7`
+//!   ([`tait_p_over_rho2`]), ideal gas `p = (gamma - 1) rho e/m` with
+//!   `gamma = 1.4` and `e` the internal energy of the particle
+//!   ([`ideal_gas_p_over_rho2`]);
+//! - artificial viscosity of Monaghan (1992) with `mu = h v.r / (r^2 +
+//!   0.01 h^2)` on approaching pairs ([`monaghan_viscosity`]); the Morris
+//!   (1996) viscous force `2 nu m_i m_j F / (rho_i rho_j) (v_i - v_j)`
+//!   ([`morris_factor`]);
+//! - the rates: `drho_i = sum_j m_j (v_i - v_j).(x_i - x_j) F`, and
+//!   `de_i = sum_j -1/2 (f_ij . (v_i - v_j))` with `v` the velocity
+//!   estimate `vest` of `fix sph`.
+
+use std::f64::consts::PI;
+
+/// `n_d h^d` of the Lucy kernel `W = n_d (1 + 3s)(1 - s)^3`, `s = r/h`
+/// (2D `5/pi`, 3D `105/(16 pi)`).
+fn lucy_norm(dim: usize) -> f64 {
+    if dim == 3 {
+        105.0 / (16.0 * PI)
+    } else {
+        5.0 / PI
+    }
+}
+
+/// `(dW/dr)/r` of the Lucy kernel with support `h` at distance `r < h`:
+/// `-12 n_d (h - r)^2 / h^(d + 4)`.
+#[inline]
+pub fn lucy_dw_over_r(r: f64, h: f64, dim: usize) -> f64 {
+    let t = h - r;
+    let ih = 1.0 / h;
+    let ih2 = ih * ih;
+    let scale = if dim == 3 {
+        ih2 * ih2 * ih2 * ih
+    } else {
+        ih2 * ih2 * ih2
+    };
+    -12.0 * lucy_norm(dim) * t * t * scale
+}
+
+/// `n_d h^d` of the quartic kernel `(1 - r^2/h^2)^4` (2D `5/pi`, 3D
+/// `10395/(1536 pi)`).
+fn quartic_norm(dim: usize) -> f64 {
+    if dim == 3 {
+        10395.0 / (1536.0 * PI)
+    } else {
+        5.0 / PI
+    }
+}
+
+/// The density kernel of `pair_style sph/rhosum` at squared distance
+/// `rsq < h^2`: `n_d (1 - r^2/h^2)^4 / h^d`.
+#[inline]
+pub fn quartic_w(rsq: f64, h: f64, dim: usize) -> f64 {
+    let ih = 1.0 / h;
+    let ih2 = ih * ih;
+    let t = 1.0 - rsq * ih2;
+    let t2 = t * t;
+    let scale = if dim == 3 { ih2 * ih } else { ih2 };
+    quartic_norm(dim) * t2 * t2 * scale
+}
+
+/// The Tait constant `B = c0^2 rho0 / 7`.
+pub fn tait_b(rho0: f64, c0: f64) -> f64 {
+    c0 * c0 * rho0 / 7.0
+}
+
+/// `p/rho^2` of Tait's equation `p = B ((rho/rho0)^7 - 1)`.
+#[inline]
+pub fn tait_p_over_rho2(rho: f64, rho0: f64, b: f64) -> f64 {
+    let s = rho / rho0;
+    let s3 = s * s * s;
+    b * (s3 * s3 * s - 1.0) / (rho * rho)
+}
+
+/// `gamma - 1` of the ideal gas (`gamma = 1.4`).
+pub const IDEAL_GAS_GAMMA_M1: f64 = 0.4;
+
+/// `p/rho^2` of the ideal gas `p = (gamma - 1) rho e/m` (`e` the internal
+/// energy of a particle of mass `m`).
+#[inline]
+pub fn ideal_gas_p_over_rho2(e: f64, m: f64, rho: f64) -> f64 {
+    IDEAL_GAS_GAMMA_M1 * e / m / rho
+}
+
+/// The sound speed LAMMPS's `sph/idealgas` uses in its artificial
+/// viscosity: `sqrt((gamma - 1) e/m)`.
+#[inline]
+pub fn ideal_gas_sound_speed(e: f64, m: f64) -> f64 {
+    (IDEAL_GAS_GAMMA_M1 * e / m).sqrt()
+}
+
+/// Monaghan's artificial viscosity term `Pi_ij` (added to
+/// `p_i/rho_i^2 + p_j/rho_j^2`) for a pair with `vr = (v_i - v_j).(x_i -
+/// x_j)`: `-alpha (c_i + c_j) mu / (rho_i + rho_j)` with `mu = h vr / (r^2
+/// + 0.01 h^2)` when the particles approach (`vr < 0`), else 0.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn monaghan_viscosity(
+    alpha: f64,
+    ci: f64,
+    cj: f64,
+    h: f64,
+    vr: f64,
+    rsq: f64,
+    rho_i: f64,
+    rho_j: f64,
+) -> f64 {
+    if vr < 0.0 {
+        let mu = h * vr / (rsq + 0.01 * h * h);
+        -alpha * (ci + cj) * mu / (rho_i + rho_j)
+    } else {
+        0.0
+    }
+}
+
+/// The factor `2 nu m_i m_j F / (rho_i rho_j)` of the Morris viscous force
+/// `factor (v_i - v_j)` (`F = (dW/dr)/r`).
+#[inline]
+pub fn morris_factor(nu: f64, mi: f64, mj: f64, rho_i: f64, rho_j: f64, wfd: f64) -> f64 {
+    2.0 * nu / (rho_i * rho_j) * (mi * mj * wfd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(dW/dr)/r` from a central difference of the Lucy kernel.
+    fn lucy_fd(r: f64, h: f64, dim: usize) -> f64 {
+        let w = |r: f64| {
+            let s = r / h;
+            lucy_norm(dim) / h.powi(dim as i32) * (1.0 + 3.0 * s) * (1.0 - s).powi(3)
+        };
+        let d = 1e-6 * h;
+        (w(r + d) - w(r - d)) / (2.0 * d) / r
+    }
+
+    #[test]
+    fn lucy_derivative_matches_finite_difference() {
+        // Central difference error ~ d^2 W''' / 6, about 1e-12 relative at
+        // d = 1e-6 h; round-off ~ 1e-16/1e-6 = 1e-10 relative.
+        for dim in [2, 3] {
+            for r in [0.1, 0.4, 0.9] {
+                let (a, b) = (lucy_dw_over_r(r, 1.3, dim), lucy_fd(r, 1.3, dim));
+                assert!((a - b).abs() < 1e-8 * b.abs(), "{dim} {r}: {a} {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn lammps_constants() {
+        // The literal factors of the SPH package: -25.066903536973515 (3D)
+        // and -19.098593171027440 (2D) for h = 1, r = 0; 2.1541870227086615
+        // (quartic 3D) and 1.5915494309189534 (2D) at r = 0.
+        assert!((lucy_dw_over_r(0.0, 1.0, 3) + 25.066_903_536_973_515).abs() < 1e-13);
+        assert!((lucy_dw_over_r(0.0, 1.0, 2) + 19.098_593_171_027_44).abs() < 1e-13);
+        assert!((quartic_w(0.0, 1.0, 3) - 2.154_187_022_708_661_5).abs() < 1e-15);
+        assert!((quartic_w(0.0, 1.0, 2) - 1.591_549_430_918_953_4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn quartic_kernel_integrates_to_one() {
+        // Midpoint rule on 100,000 radial cells: error ~ 1e-10.
+        for dim in [2usize, 3] {
+            let n = 100_000;
+            let h = 0.7;
+            let dr = h / n as f64;
+            let area = |r: f64| {
+                if dim == 3 {
+                    4.0 * PI * r * r
+                } else {
+                    2.0 * PI * r
+                }
+            };
+            let s: f64 = (0..n)
+                .map(|k| {
+                    let r = (k as f64 + 0.5) * dr;
+                    quartic_w(r * r, h, dim) * area(r) * dr
+                })
+                .sum();
+            assert!((s - 1.0).abs() < 1e-9, "{dim}: {s}");
+        }
+    }
+
+    #[test]
+    fn tait_pressure_vanishes_at_rest_density() {
+        let b = tait_b(1000.0, 10.0);
+        assert_eq!(b, 100.0 * 1000.0 / 7.0);
+        assert_eq!(tait_p_over_rho2(1000.0, 1000.0, b), 0.0);
+        // rho = 2 rho0: p = 127 B, p/rho^2 = 127 B / 4e6.
+        let v = tait_p_over_rho2(2000.0, 1000.0, b);
+        assert!((v - 127.0 * b / 4.0e6).abs() < 1e-15 * v);
+    }
+
+    #[test]
+    fn viscosity_only_on_approach() {
+        assert_eq!(
+            monaghan_viscosity(1.0, 1.0, 1.0, 1.0, 0.5, 0.25, 1.0, 1.0),
+            0.0
+        );
+        // mu = 1 * (-0.5) / (0.25 + 0.01) ; Pi = -1 * 2 * mu / 2 = -mu.
+        let p = monaghan_viscosity(1.0, 1.0, 1.0, 1.0, -0.5, 0.25, 1.0, 1.0);
+        assert!((p - 0.5 / 0.26).abs() < 1e-15);
+    }
+
+    #[test]
+    fn ideal_gas_values() {
+        // e = 2.5, m = 1, rho = 2: p = 0.4 * 2 * 2.5 = 2, p/rho^2 = 0.5.
+        assert!((ideal_gas_p_over_rho2(2.5, 1.0, 2.0) - 0.5).abs() < 1e-16);
+        assert_eq!(ideal_gas_sound_speed(2.5, 1.0), 1.0);
+        assert_eq!(morris_factor(1.0, 1.0, 2.0, 1.0, 4.0, -3.0), -3.0);
+    }
+}

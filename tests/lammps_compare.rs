@@ -1,0 +1,63 @@
+//! talus against stock LAMMPS on the scripts of `inputs/lammps-sph/`: after
+//! 100 steps the positions agree to 1e-9 of the box length, the densities
+//! to 1e-9 relative, and the thermo columns to 1e-8 of each column's
+//! largest magnitude. The two programs sum the same pair terms in a
+//! different order (LAMMPS: half lists with newton on; talus: full lists,
+//! gathers), so they differ by round-off that the dynamics amplifies; the
+//! measured deviations at 100 steps are far below these tolerances
+//! (docs/lammps-comparison.md has the table). Skipped, with the reason,
+//! only where the LAMMPS venv cannot be installed.
+
+mod lammps_support;
+
+use lammps_support::*;
+
+fn check(script: &str, name: &str) {
+    let lmp = match lammps() {
+        Ok(l) => l,
+        Err(why) => {
+            eprintln!("SKIPPED {name}: {why}");
+            return;
+        }
+    };
+    let vars = [("nsteps", "100"), ("thermoevery", "10")];
+    let dir = root().join("target/lammps-compare").join(name);
+    let ours = run_talus(script, &vars);
+    let theirs = run_lammps(&lmp, script, &vars, 100, &dir);
+    let d = compare(&ours.frame, &theirs.frame, theirs.box_len);
+    let t = thermo_deviation(&ours.thermo, &theirs.thermo);
+    eprintln!(
+        "{name}: x {:.2e} (atom {}), v {:.2e}, rho {:.2e}, e {:.2e}, thermo {:.2e}",
+        d.x, d.worst, d.v, d.rho, d.e, t
+    );
+    assert!(
+        d.x < 1e-9,
+        "{name}: positions differ by {:e} of the box",
+        d.x
+    );
+    assert!(d.rho < 1e-9, "{name}: densities differ by {:e}", d.rho);
+    assert!(t < 1e-8, "{name}: thermo columns differ by {t:e}");
+}
+
+#[test]
+fn water_collapse_3d_matches_lammps() {
+    check(
+        "inputs/lammps-sph/water_collapse_3d.in",
+        "water_collapse_3d",
+    );
+}
+
+#[test]
+fn dam_break_2d_matches_lammps() {
+    check("inputs/lammps-sph/dam_break_2d.in", "dam_break_2d");
+}
+
+#[test]
+fn shear_flow_2d_matches_lammps() {
+    check("inputs/lammps-sph/shear_flow_2d.in", "shear_flow_2d");
+}
+
+#[test]
+fn shock_tube_matches_lammps() {
+    check("inputs/lammps-sph/shock_tube.in", "shock_tube");
+}
