@@ -6,7 +6,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$ROOT"
 
-TALUS_PACKAGES=(libopenmpi-dev openmpi-bin libhdf5-dev hdf5-tools libclang-dev pkg-config time)
+TALUS_PACKAGES=(libopenmpi-dev openmpi-bin libhdf5-dev hdf5-tools libclang-dev pkg-config time python3-venv)
 
 talus_install_packages() {
     local missing=()
@@ -29,3 +29,9 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1
 TALUS_TARGET="${CARGO_TARGET_DIR:-$ROOT/target}"
 export TALUS="$TALUS_TARGET/release/talus"
+
+# Stock LAMMPS for tests/lammps_compare.rs and scripts/compare-lammps,
+# cached in target/lammps-venv (installed once; the test skips without it).
+if ! bash "$ROOT/scripts/lib/lammps-venv.sh" >/dev/null; then
+    echo "setup: stock LAMMPS could not be installed; the LAMMPS comparison tests will skip" >&2
+fi
