@@ -369,6 +369,40 @@ pub fn count_local(sim: &Simulation, bit: u32) -> usize {
         .count()
 }
 
+/// The current name of an old name of LAMMPS's SPH package (`meso`, renamed
+/// `sph` in 2020): atom style, fix and compute styles, `set` keywords.
+pub fn renamed_sph(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "meso" => "sph",
+        "meso/stationary" => "sph/stationary",
+        "meso/rho/atom" => "sph/rho/atom",
+        "meso/e/atom" => "sph/e/atom",
+        "meso/t/atom" => "sph/t/atom",
+        "meso/rho" => "sph/rho",
+        "meso/e" => "sph/e",
+        "meso/cv" => "sph/cv",
+        _ => return None,
+    })
+}
+
+/// `name`, or its current name with a warning on `console` if it is an old
+/// SPH-package name.
+pub fn current_sph_name<'a>(
+    console: &mut crate::output::console::Console,
+    what: &str,
+    name: &'a str,
+) -> &'a str {
+    match renamed_sph(name) {
+        Some(new) => {
+            console.warning(&format!(
+                "{what} '{name}' is the old name of '{new}'; using '{new}'"
+            ));
+            new
+        }
+        None => name,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -405,39 +439,5 @@ mod tests {
         assert!(parse_bounds("4*2", 1, 5).is_err());
         assert!(parse_bounds("a", 1, 5).is_err());
         assert!(parse_bounds("1*x", 1, 5).is_err());
-    }
-}
-
-/// The current name of an old name of LAMMPS's SPH package (`meso`, renamed
-/// `sph` in 2020): atom style, fix and compute styles, `set` keywords.
-pub fn renamed_sph(name: &str) -> Option<&'static str> {
-    Some(match name {
-        "meso" => "sph",
-        "meso/stationary" => "sph/stationary",
-        "meso/rho/atom" => "sph/rho/atom",
-        "meso/e/atom" => "sph/e/atom",
-        "meso/t/atom" => "sph/t/atom",
-        "meso/rho" => "sph/rho",
-        "meso/e" => "sph/e",
-        "meso/cv" => "sph/cv",
-        _ => return None,
-    })
-}
-
-/// `name`, or its current name with a warning on `console` if it is an old
-/// SPH-package name.
-pub fn current_sph_name<'a>(
-    console: &mut crate::output::console::Console,
-    what: &str,
-    name: &'a str,
-) -> &'a str {
-    match renamed_sph(name) {
-        Some(new) => {
-            console.warning(&format!(
-                "{what} '{name}' is the old name of '{new}'; using '{new}'"
-            ));
-            new
-        }
-        None => name,
     }
 }

@@ -275,8 +275,8 @@ pub fn compare(a: &Frame, b: &Frame, len: [f64; 3]) -> Deviation {
     for (id, p) in a {
         let q = &b[id];
         assert_eq!(p.kind, q.kind, "atom {id} has different types");
-        for k in 0..3 {
-            let dx = (p.x[k] - q.x[k]).abs() / len[k].max(1.0);
+        for (k, l) in len.iter().enumerate() {
+            let dx = (p.x[k] - q.x[k]).abs() / l.max(1.0);
             if dx > d.x {
                 d.x = dx;
                 d.worst = *id;

@@ -96,7 +96,7 @@ impl Pair for SphRhosum {
     }
 
     fn compute(&self, _k: usize, ctx: &mut PairContext) -> std::result::Result<(), RunError> {
-        if self.nstep == 0 || ctx.force_step % self.nstep != 0 {
+        if self.nstep == 0 || !ctx.force_step.is_multiple_of(self.nstep) {
             return Ok(());
         }
         let n = ctx.atoms.nlocal;
