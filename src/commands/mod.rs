@@ -11,6 +11,7 @@ pub mod monitor;
 pub mod output;
 pub mod output_setup;
 pub mod park;
+pub mod read_data;
 pub mod region;
 pub mod registry;
 pub mod run_setup;

@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, region, run_setup, set, setup, variable,
-    velocity, CommandEntry,
+    box_atoms, flow, group, lattice, output, output_setup, read_data, region, run_setup, set,
+    setup, variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -34,6 +34,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     run_setup::PAIR_STYLE,
     output::PRINT,
     flow::QUIT,
+    read_data::READ_DATA,
     region::REGION,
     run_setup::RUN,
     set::SET,
