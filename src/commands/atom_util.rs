@@ -408,6 +408,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn old_sph_names_map_to_current_ones() {
+        assert_eq!(renamed_sph("meso"), Some("sph"));
+        assert_eq!(renamed_sph("meso/stationary"), Some("sph/stationary"));
+        assert_eq!(renamed_sph("meso/rho/atom"), Some("sph/rho/atom"));
+        assert_eq!(renamed_sph("meso/cv"), Some("sph/cv"));
+        assert_eq!(renamed_sph("sph"), None);
+    }
+
+    #[test]
     fn g_format_matches_c() {
         assert_eq!(fmt_g(0.0, 8), "0");
         assert_eq!(fmt_g(1.0, 8), "1");
