@@ -14,6 +14,7 @@ pub mod park;
 pub mod read_data;
 pub mod region;
 pub mod registry;
+pub mod restart;
 pub mod run_setup;
 pub mod set;
 pub mod setup;

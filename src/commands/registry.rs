@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, read_data, region, run_setup, set,
-    setup, variable, velocity, CommandEntry,
+    box_atoms, flow, group, lattice, output, output_setup, read_data, region, restart, run_setup,
+    set, setup, variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -35,7 +35,9 @@ pub const COMMANDS: &[CommandEntry] = &[
     output::PRINT,
     flow::QUIT,
     read_data::READ_DATA,
+    restart::READ_RESTART,
     region::REGION,
+    restart::RESTART,
     run_setup::RUN,
     set::SET,
     run_setup::THERMO,
@@ -47,6 +49,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     setup::UNITS,
     variable::VARIABLE,
     velocity::VELOCITY,
+    restart::WRITE_RESTART,
 ];
 
 /// The command called `name`.

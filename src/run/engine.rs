@@ -128,6 +128,10 @@ pub struct Engine {
     pub thermo: ThermoStyle,
     /// A `fix halt ... error soft` stopped a run: later runs take no steps.
     pub halted: bool,
+    /// Steps that are a multiple of one of these always re-neighbour, so
+    /// that atoms are wrapped into the box when a restart file is written
+    /// there (LAMMPS `Neighbor::decide`, restart check).
+    pub reneighbor_every: Vec<u64>,
     list: NeighborList,
     sorter: SpatialSort,
     steps_since_build: u64,
@@ -150,6 +154,7 @@ impl Default for Engine {
             computes: Vec::new(),
             thermo: ThermoStyle::default(),
             halted: false,
+            reneighbor_every: Vec::new(),
             list: NeighborList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
@@ -354,7 +359,7 @@ impl Engine {
             |f, ctx| f.setup_pre_force(ctx),
         );
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system, system.step)?;
+        self.compute_forces(system, system.step, 0.0)?;
         each_fix(
             &mut self.fixes,
             Hooks::NONE,
@@ -415,8 +420,14 @@ impl Engine {
 
     /// Clears forces and the SPH rates `drho`, `desph` (LAMMPS
     /// `force_clear`) and runs the pair passes for the forces of step
-    /// `force_step`, forwarding between them.
-    fn compute_forces(&mut self, system: &mut System, force_step: u64) -> Result<(), RunError> {
+    /// `force_step`, `dt` after the previous evaluation (0 at a run's set-up),
+    /// forwarding between them.
+    fn compute_forces(
+        &mut self,
+        system: &mut System,
+        force_step: u64,
+        dt: f64,
+    ) -> Result<(), RunError> {
         let atoms = &mut system.atoms;
         atoms
             .f
@@ -436,6 +447,7 @@ impl Engine {
                 dimension: system.dimension,
                 step: system.step,
                 force_step,
+                dt,
             };
             pair.compute(k, &mut ctx)?;
             self.comm.forward(&mut system.atoms, pair.forward_after(k));
@@ -469,15 +481,18 @@ impl Engine {
         check_atoms(&system.atoms, system.domain.as_ref(), next, false)?;
 
         self.steps_since_build += 1;
+        let forced = (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
         let rebuild = pair.is_some() && {
             let list = &self.list;
             let x = &system.atoms.x[..system.atoms.nlocal];
             let half = 0.5 * self.skin;
-            self.neighbor
-                .policy
-                .should_rebuild(self.steps_since_build, || {
-                    comm.allreduce_or(list.max_displacement_sq(x) > half * half)
-                })
+            forced
+                || self
+                    .neighbor
+                    .policy
+                    .should_rebuild(self.steps_since_build, || {
+                        comm.allreduce_or(list.max_displacement_sq(x) > half * half)
+                    })
         };
         if rebuild {
             self.reneighbor(system).map_err(|e| at_step(e, next))?;
@@ -502,7 +517,8 @@ impl Engine {
             .iter()
             .fold(Fields::NONE, |acc, f| acc | f.forward_fields());
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system, next)
+        let dt = system.dt;
+        self.compute_forces(system, next, dt)
             .map_err(|e| at_step(e, next))?;
 
         let pair = self.pair.as_deref();

@@ -29,6 +29,10 @@ pub struct PairContext<'a> {
     /// `update->ntimestep`): the current step at the set-up of a run, the
     /// new step during a step.
     pub force_step: u64,
+    /// Time since the previous force evaluation: the step's `dt`, 0 for
+    /// the evaluation of a run's set-up (state with memory, such as the
+    /// `stress_law elastoplastic` stress, is not advanced then).
+    pub dt: f64,
 }
 
 /// A set of type pairs `(i, j)`, symmetric, types from 1: the pairs a
