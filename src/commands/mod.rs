@@ -13,6 +13,7 @@ pub mod output;
 pub mod output_setup;
 pub mod parallel;
 pub mod park;
+pub mod read_data;
 pub mod region;
 pub mod registry;
 pub mod restart;

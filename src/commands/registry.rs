@@ -1,8 +1,8 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, dump, flow, group, lattice, output, output_setup, parallel, region, restart,
-    run_setup, set, setup, variable, velocity, CommandEntry,
+    box_atoms, dump, flow, group, lattice, output, output_setup, parallel, read_data, region,
+    restart, run_setup, set, setup, variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
@@ -39,6 +39,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     output::PRINT,
     parallel::PROCESSORS,
     flow::QUIT,
+    read_data::READ_DATA,
     restart::READ_RESTART,
     region::REGION,
     restart::RESTART,

@@ -85,10 +85,14 @@ fn apply(
     let mut moved = false;
     let mut i = 2;
     while i < args.len() {
-        let k = args
-            .choice(i, "set keyword", KEYWORDS)
-            .map_err(|_| unknown_keyword(args, i, KEYWORDS))?;
-        let key = KEYWORDS[k];
+        let word = args.str(i, "a set keyword")?;
+        let word =
+            crate::commands::atom_util::current_sph_name(&mut sim.console, "set keyword", word);
+        let key = KEYWORDS
+            .iter()
+            .copied()
+            .find(|k| *k == word)
+            .ok_or_else(|| unknown_keyword(args, i, KEYWORDS))?;
         if key == "image" {
             let mut flags = [None; 3];
             for (d, flag) in flags.iter_mut().enumerate() {
@@ -125,7 +129,7 @@ fn apply(
                     }
                 }
             }
-            counts.push((selected.len(), KEYWORDS[k]));
+            counts.push((selected.len(), key));
             i += 4;
             continue;
         }
@@ -155,7 +159,7 @@ fn apply(
             }
         }
         moved |= matches!(key, "x" | "y" | "z");
-        counts.push((selected.len(), KEYWORDS[k]));
+        counts.push((selected.len(), key));
         i += 2;
     }
     if moved {

@@ -422,7 +422,7 @@ impl Engine {
             |f, ctx| f.setup_pre_force(ctx),
         );
         self.comm.forward(&mut system.atoms, fields);
-        self.compute_forces(system, 0.0)?;
+        self.compute_forces(system, system.step, 0.0)?;
         each_fix(
             &mut self.fixes,
             Hooks::NONE,
@@ -514,13 +514,23 @@ impl Engine {
         Ok(())
     }
 
-    /// Clears forces and runs the pair passes, forwarding between them.
-    fn compute_forces(&mut self, system: &mut System, dt: f64) -> Result<(), RunError> {
-        system
-            .atoms
+    /// Clears forces and the SPH rates `drho`, `desph` (LAMMPS
+    /// `force_clear`) and runs the pair passes for the forces of step
+    /// `force_step`, `dt` after the previous evaluation (0 at a run's set-up),
+    /// forwarding between them.
+    fn compute_forces(
+        &mut self,
+        system: &mut System,
+        force_step: u64,
+        dt: f64,
+    ) -> Result<(), RunError> {
+        let atoms = &mut system.atoms;
+        atoms
             .f
             .par_iter_mut()
             .for_each(|f| *f = nalgebra::Vector3::zeros());
+        atoms.drho.par_iter_mut().for_each(|d| *d = 0.0);
+        atoms.desph.par_iter_mut().for_each(|d| *d = 0.0);
         let Some(pair) = self.pair.as_deref() else {
             return Ok(());
         };
@@ -532,6 +542,7 @@ impl Engine {
                 walls: &self.walls,
                 dimension: system.dimension,
                 step: system.step,
+                force_step,
                 dt,
             };
             let t = Instant::now();
@@ -617,7 +628,7 @@ impl Engine {
         self.comm.forward(&mut system.atoms, fields);
         lap(&mut self.timers.modify, t);
         let dt = system.dt;
-        self.compute_forces(system, dt)
+        self.compute_forces(system, next, dt)
             .map_err(|e| at_step(e, next))?;
 
         let pair = self.pair.as_deref();

@@ -1,8 +1,8 @@
 //! Fix styles by name.
 
 use super::{
-    ave_chunk, ave_time, balance, dt_sph, enforce2d, gravity, halt, r#move, setforce, sph_granular,
-    sph_wall,
+    ave_chunk, ave_time, balance, dt_reset, dt_sph, enforce2d, gravity, halt, r#move, setforce,
+    sph, sph_granular, sph_stationary, sph_wall,
 };
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
@@ -49,13 +49,16 @@ pub const FIX_STYLES: &[FixStyleEntry] = &[
     ave_chunk::ENTRY,
     ave_time::ENTRY,
     balance::ENTRY,
+    dt_reset::ENTRY,
     dt_sph::ENTRY,
     enforce2d::ENTRY,
     gravity::ENTRY,
     halt::ENTRY,
     r#move::ENTRY,
     setforce::ENTRY,
+    sph::ENTRY,
     sph_granular::ENTRY,
+    sph_stationary::ENTRY,
     sph_wall::ENTRY,
 ];
 
