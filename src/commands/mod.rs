@@ -11,6 +11,7 @@ pub mod lattice;
 pub mod monitor;
 pub mod output;
 pub mod output_setup;
+pub mod parallel;
 pub mod park;
 pub mod region;
 pub mod registry;

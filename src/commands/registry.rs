@@ -1,16 +1,18 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, dump, flow, group, lattice, output, output_setup, region, restart, run_setup, set,
-    setup, variable, velocity, CommandEntry,
+    box_atoms, dump, flow, group, lattice, output, output_setup, parallel, region, restart,
+    run_setup, set, setup, variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
 pub const COMMANDS: &[CommandEntry] = &[
     setup::ATOM_MODIFY,
     setup::ATOM_STYLE,
+    parallel::BALANCE,
     setup::BOUNDARY,
     flow::CLEAR,
+    parallel::COMM_MODIFY,
     output_setup::COMPUTE,
     box_atoms::CREATE_ATOMS,
     box_atoms::CREATE_BOX,
@@ -35,6 +37,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     run_setup::PAIR_COEFF,
     run_setup::PAIR_STYLE,
     output::PRINT,
+    parallel::PROCESSORS,
     flow::QUIT,
     restart::READ_RESTART,
     region::REGION,
@@ -51,6 +54,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     setup::UNITS,
     variable::VARIABLE,
     velocity::VELOCITY,
+    parallel::WRITE_STATE,
     restart::WRITE_RESTART,
 ];
 
