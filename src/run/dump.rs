@@ -240,23 +240,42 @@ impl Columns {
     }
 }
 
-/// The frame of a dump: the columns of every rank's dumped atoms, on the
-/// writing rank (rank 0), sorted by tag when `sort`; `Ok(None)` on the
-/// other ranks.
+/// The frame of a dump: the columns of every rank's dumped atoms, sorted
+/// by tag when `sort`; `Ok(None)` on the ranks that do not write.
 ///
 /// This is where a parallel run gathers: with one rank the frame is the
-/// local columns. With several, the columns of each rank are to be
-/// gathered to rank 0 here (a `Comm` gather of the tags and of each
-/// column, concatenated in rank order, then sorted), so that every style
-/// writes one file ordered by tag whatever the number of ranks.
+/// local columns; with several, every rank packs its atoms as rows (tag,
+/// then each column's numbers; tags are exact in f64 below 2^53), the rows
+/// of all ranks are gathered in rank order (`Comm::allgather`), and rank 0
+/// unpacks and sorts them, so that every style writes one file ordered by
+/// tag whatever the number of ranks. Rank 0 holds the whole frame.
 pub fn assemble(local: Columns, comm: &dyn Comm, sort: bool) -> Result<Option<Columns>, String> {
-    if comm.size() > 1 {
-        return Err(format!(
-            "dumps need a gather to rank 0, which this build of talus does not have yet ({} ranks)",
-            comm.size()
-        ));
-    }
-    let mut frame = local;
+    let mut frame = if comm.size() > 1 {
+        let width: usize = 1 + local.widths.iter().sum::<usize>();
+        let mut rows = Vec::with_capacity(width * local.len());
+        for i in 0..local.len() {
+            rows.push(local.tag[i] as f64);
+            for (w, col) in local.widths.iter().zip(&local.values) {
+                rows.extend_from_slice(&col[i * w..(i + 1) * w]);
+            }
+        }
+        let all = comm.allgather(&rows);
+        if comm.rank() != 0 {
+            return Ok(None);
+        }
+        let mut frame = Columns::new(local.widths.clone());
+        for row in all.chunks_exact(width) {
+            frame.tag.push(row[0] as i64);
+            let mut at = 1;
+            for (w, col) in local.widths.iter().zip(frame.values.iter_mut()) {
+                col.extend_from_slice(&row[at..at + w]);
+                at += w;
+            }
+        }
+        frame
+    } else {
+        local
+    };
     if sort {
         frame.sort_by_tag();
     }
