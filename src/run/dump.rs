@@ -240,9 +240,8 @@ impl Columns {
     }
 }
 
-/// The frame of a dump: the columns of every rank's dumped atoms, on the
-/// writing rank (rank 0), sorted by tag when `sort`; `Ok(None)` on the
-/// other ranks.
+/// The frame of a dump: the columns of every rank's dumped atoms, sorted
+/// by tag when `sort`; `Ok(None)` on the ranks that do not write.
 ///
 /// This is where a parallel run gathers: with one rank the frame is the
 /// local columns. With several, every rank packs its atoms as rows (the
