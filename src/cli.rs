@@ -233,6 +233,7 @@ const INTERPRETER_STACK: usize = 512 << 20;
 /// The script runs on a thread with a large stack; should talus itself fail
 /// (a bug), the message says so and the status is 1.
 pub fn main_with_args(args: &[String]) -> i32 {
+    crate::malloc_tuning::fix_mmap_threshold();
     let args = args.to_vec();
     let worker = std::thread::Builder::new()
         .name("talus".into())

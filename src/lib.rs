@@ -15,6 +15,7 @@ pub mod cli;
 pub mod comm;
 pub mod commands;
 pub mod input;
+pub mod malloc_tuning;
 pub mod neighbor;
 pub mod output;
 pub mod run;

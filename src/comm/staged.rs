@@ -253,6 +253,11 @@ impl<T: Transport> Comm for StagedComm<T> {
                 recv_count: atoms.len() - recv_first,
             });
         }
+        // Whole atom records, far larger than what `forward` sends: freed
+        // rather than kept through the neighbour build and the force passes
+        // (docs/performance.md, "Granular pair style").
+        self.send_buf = Vec::new();
+        self.recv_buf = Vec::new();
         Ok(())
     }
 

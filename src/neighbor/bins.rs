@@ -354,6 +354,16 @@ impl CellBins {
         }
     }
 
+    /// Frees every buffer (the grid stays): bins that are rebuilt only now
+    /// and then need not hold their ~32 B per atom in between. The next
+    /// [`CellBins::build`] allocates them again.
+    pub fn release(&mut self) {
+        self.cell_start = Vec::new();
+        self.slots = Vec::new();
+        self.cell_of = Vec::new();
+        self.sorted_x = Vec::new();
+    }
+
     /// Bytes held by the bins' buffers (capacity, not length).
     pub fn memory_bytes(&self) -> usize {
         4 * (self.cell_start.capacity() + self.slots.capacity() + self.cell_of.capacity())

@@ -30,7 +30,8 @@ pub fn morton(c: [usize; 3]) -> u64 {
     spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2
 }
 
-/// Computes spatial-sort permutations and applies them, reusing its buffers.
+/// Computes spatial-sort permutations and applies them, reusing its
+/// permutation buffers (the sort keys are freed after each sort).
 #[derive(Clone, Debug, Default)]
 pub struct SpatialSort {
     keys: Vec<(u64, i64, u32)>,
@@ -78,6 +79,9 @@ impl SpatialSort {
         self.keys.par_sort_unstable();
         self.perm.clear();
         self.perm.extend(self.keys.iter().map(|k| k.2));
+        // The keys (24 B per atom) are needed only here: freed rather than
+        // kept until the next sort.
+        self.keys = Vec::new();
         Ok(&self.perm)
     }
 

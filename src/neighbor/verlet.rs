@@ -236,6 +236,13 @@ impl NeighborList {
             &mut self.neighbors,
         );
 
+        // The search scratch (bins, tag order: ~44 B per atom) is rebuilt
+        // from scratch by every build; freeing it here keeps it from adding
+        // to the memory of the force passes in between
+        // (docs/performance.md, "Granular pair style").
+        self.bins.release();
+        self.order = Vec::new();
+        self.slot_rank = Vec::new();
         self.x_at_build.extend_from_slice(&positions[..n_local]);
         self.cutoff = cutoff;
         self.skin = skin;
@@ -260,6 +267,7 @@ impl NeighborList {
             .par_iter_mut()
             .zip(self.bins.slots().par_iter())
             .for_each(|(r, &a)| *r = rank[a as usize]);
+        self.rank = Vec::new();
     }
 
     /// Sets the minimum cell edge used to bin atoms (`neigh_modify binsize`);
@@ -306,7 +314,8 @@ impl NeighborList {
     }
 
     /// Bytes held by all buffers (list, bins, tag order, stored positions),
-    /// by capacity: what the list costs the process between builds.
+    /// by capacity: what the list costs the process between builds (the
+    /// bins and the tag order are freed at the end of each build).
     pub fn memory_bytes(&self) -> usize {
         4 * (self.offsets.capacity()
             + self.neighbors.capacity()

@@ -26,8 +26,9 @@
 //! atom, the neighbours within the kernel support gathered first and their
 //! kernel values computed in one vectorised loop; pass 0 records which list
 //! entries are within the support, and passes 1-3 visit only those. The
-//! scratch lives in the style (`Scratch`) and is reused from step to step
-//! (`docs/performance.md`, "Granular pair style").
+//! scratch lives in the style (`Scratch`) and is reused from step to step,
+//! but for `sigma/rho^2`, freed after pass 3 (`docs/performance.md`,
+//! "Granular pair style").
 
 use crate::comm::Fields;
 use crate::run::{ArgError, Pair, PairContext, RunError, WallTable};
@@ -446,7 +447,8 @@ struct Scratch {
     /// by passes 1-3 (positions do not change in between);
     /// [`Pairs::RECOMPUTE`] for lists longer than 128.
     support: Mutex<Vec<u128>>,
-    /// Pass 3: `sigma/rho^2` of every atom (Eq. 15).
+    /// Pass 3: `sigma/rho^2` of every atom (Eq. 15), freed at the end of
+    /// the pass.
     s: Mutex<Vec<Sym3>>,
 }
 
@@ -982,9 +984,9 @@ impl SphGranular {
         let support = &support[..];
         // sigma/rho^2 of every atom once (halos have this step's stress),
         // with the divisions of the Matrix3 form.
-        let mut s_all = self.s_over_rho2();
-        s_all.resize(na, Sym3::default());
-        s_all
+        let mut s_guard = self.s_over_rho2();
+        s_guard.resize(na, Sym3::default());
+        s_guard
             .par_iter_mut()
             .enumerate()
             .with_min_len(4 * CHUNK)
@@ -992,7 +994,7 @@ impl SphGranular {
                 let r = rho[i];
                 *o = Sym3::from_upper(&stress[i]).div(r * r);
             });
-        let s_all = &s_all[..na];
+        let s_all = &s_guard[..na];
         f[..*nlocal]
             .par_iter_mut()
             .enumerate()
@@ -1096,6 +1098,10 @@ impl SphGranular {
                 }
                 *out += acc * mass[a];
             });
+        // Freed until the next force pass, so that it and the neighbour
+        // build's scratch (a rebuild comes between two force passes) do not
+        // add up in the peak memory.
+        *s_guard = Vec::new();
     }
 }
 
