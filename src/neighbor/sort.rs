@@ -185,6 +185,18 @@ mod tests {
     }
 
     #[test]
+    fn compute_keeps_the_permutation_and_frees_the_keys() {
+        let mut rng = Rng(23);
+        let x = random_points(&mut rng, 3000, Vector3::repeat(1.0));
+        let tags = shuffled_tags(&mut rng, 3000);
+        let mut s = SpatialSort::new();
+        let n = s.compute(&x, &tags, 3000, 0.05).expect("valid input").len();
+        assert_eq!(n, 3000);
+        assert_eq!(s.permutation().len(), 3000);
+        assert_eq!(s.keys.capacity(), 0);
+    }
+
+    #[test]
     fn permutation_orders_by_cell_then_tag_and_is_thread_independent() {
         let mut rng = Rng(22);
         let x = random_points(&mut rng, 5000, Vector3::new(1.0, 1.0, 0.5));

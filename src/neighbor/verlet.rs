@@ -547,6 +547,27 @@ mod tests {
     }
 
     #[test]
+    fn build_frees_its_search_scratch() {
+        let mut rng = Rng(9);
+        let x = random_points(&mut rng, 2000, Vector3::repeat(1.0));
+        let tags = shuffled_tags(&mut rng, 2000);
+        let mut list = NeighborList::new();
+        list.build(&x, &tags, 2000, 0.1, 0.02).expect("valid input");
+        // Only the list proper and the stored positions stay allocated.
+        assert_eq!(list.bins.memory_bytes(), 0);
+        assert_eq!(
+            list.order.capacity() + list.rank.capacity() + list.slot_rank.capacity(),
+            0
+        );
+        assert_eq!(
+            list.memory_bytes(),
+            4 * (list.offsets.capacity() + list.neighbors.capacity())
+                + 24 * list.x_at_build.capacity()
+        );
+        assert_eq!(lists(&list), brute_force(&x, &tags, 2000, 0.12));
+    }
+
+    #[test]
     fn rebuild_reuses_buffers_and_leaves_no_stale_entries() {
         let mut rng = Rng(6);
         let big = random_points(&mut rng, 3000, Vector3::repeat(1.0));
