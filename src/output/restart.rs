@@ -9,11 +9,13 @@
 //! again (each rank keeps those in its sub-box, whatever the number of
 //! ranks that wrote the file).
 
+use crate::comm::pack::{pack_atom, unpack_atom, Reader};
 use crate::comm::Comm;
 use crate::run::FixState;
 use crate::system::atoms::{Atoms, Column};
 use crate::system::domain::{Boundary, BoxState};
 use crate::system::AtomModify;
+use nalgebra::Vector3;
 
 /// Format name stored in every restart file.
 pub const FORMAT: &str = "talus restart";
@@ -81,7 +83,20 @@ impl RestartData {
 /// number of ranks).
 pub fn gather_atoms(atoms: &Atoms, comm: &dyn Comm) -> Result<Vec<(String, Column)>, String> {
     if comm.size() > 1 {
-        return Err("restart files are written by serial runs only so far".into());
+        // Every field of every atom through the communicator's packing,
+        // then the serial path over the gathered atoms.
+        let mut mine = Vec::new();
+        for i in 0..atoms.nlocal {
+            pack_atom(atoms, i, &Vector3::zeros(), &mut mine);
+        }
+        let all = comm.allgather(&mine);
+        let mut gathered = Atoms::default();
+        let mut r = Reader::new(&all);
+        while !r.done() {
+            unpack_atom(&mut gathered, &mut r);
+            gathered.nlocal += 1;
+        }
+        return gather_atoms(&gathered, &crate::comm::SerialComm::new());
     }
     let mut order: Vec<usize> = (0..atoms.nlocal).collect();
     order.sort_unstable_by_key(|&i| atoms.tag[i]);
@@ -99,12 +114,10 @@ pub fn gather_atoms(atoms: &Atoms, comm: &dyn Comm) -> Result<Vec<(String, Colum
 }
 
 /// The atoms of a restart file as this rank's local atoms. Serial: all of
-/// them. With several ranks each rank keeps the atoms inside its sub-box
-/// (the run's first `exchange` would move them there anyway).
+/// them. With several ranks, each rank keeps the atoms whose tag modulo the
+/// rank count is its rank (each atom on one rank); the caller then
+/// redistributes them to the owners of their positions.
 pub fn scatter_atoms(columns: Vec<(String, Column)>, comm: &dyn Comm) -> Result<Atoms, String> {
-    if comm.size() > 1 {
-        return Err("restart files are read by serial runs only so far".into());
-    }
     let mut columns = columns;
     let atoms = Atoms::from_columns(|name| {
         let k = columns.iter().position(|(n, _)| n == name)?;
@@ -119,6 +132,15 @@ pub fn scatter_atoms(columns: Vec<(String, Column)>, comm: &dyn Comm) -> Result<
     tags.sort_unstable();
     if let Some(w) = tags.windows(2).find(|w| w[0] == w[1]) {
         return Err(format!("atom ID {} is stored twice", w[0]));
+    }
+    let mut atoms = atoms;
+    if comm.size() > 1 {
+        let (rank, size) = (comm.rank() as i64, comm.size() as i64);
+        let others: Vec<bool> = atoms.tag[..atoms.nlocal]
+            .iter()
+            .map(|t| t.rem_euclid(size) != rank)
+            .collect();
+        atoms.retain_local(&others);
     }
     Ok(atoms)
 }

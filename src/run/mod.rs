@@ -11,6 +11,7 @@
 //!   communicator, neighbour lists and settings, thermo) and the loop.
 
 pub mod compute;
+pub mod dump;
 pub mod engine;
 pub mod fix;
 pub mod fix_state;
@@ -20,6 +21,7 @@ pub mod thermo;
 pub mod threads;
 
 pub use compute::{Chunks, Compute, ComputeInfo};
+pub use dump::Dump;
 pub use engine::{Engine, NeighborSettings, RunOptions, RunSummary};
 pub use fix::{Fix, FixContext, Hooks};
 pub use fix_state::FixState;
@@ -118,6 +120,8 @@ pub enum RunError {
     /// Output or analysis stopped the run: a thermo value, a compute or a
     /// fix such as `fix halt ... error hard`.
     Output(String),
+    /// Another rank failed (its error is the one reported).
+    Elsewhere,
 }
 
 impl fmt::Display for RunError {
@@ -130,6 +134,7 @@ impl fmt::Display for RunError {
             RunError::Comm { step, error } => write!(f, "at step {step}: {error}"),
             RunError::Neighbor { step, error } => write!(f, "at step {step}: {error}"),
             RunError::Output(m) => f.write_str(m),
+            RunError::Elsewhere => f.write_str("stopped: another rank failed"),
         }
     }
 }
