@@ -30,7 +30,8 @@ pub fn morton(c: [usize; 3]) -> u64 {
     spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2
 }
 
-/// Computes spatial-sort permutations and applies them, reusing its buffers.
+/// Computes spatial-sort permutations and applies them, reusing its
+/// permutation buffers (the sort keys are freed after each sort).
 #[derive(Clone, Debug, Default)]
 pub struct SpatialSort {
     keys: Vec<(u64, i64, u32)>,
@@ -78,6 +79,9 @@ impl SpatialSort {
         self.keys.par_sort_unstable();
         self.perm.clear();
         self.perm.extend(self.keys.iter().map(|k| k.2));
+        // The keys (24 B per atom) are needed only here: freed rather than
+        // kept until the next sort.
+        self.keys = Vec::new();
         Ok(&self.perm)
     }
 
@@ -178,6 +182,18 @@ mod tests {
             let c = [rng.below(1 << 21), rng.below(1 << 21), rng.below(1 << 21)];
             assert_eq!(morton(c), naive_morton(c));
         }
+    }
+
+    #[test]
+    fn compute_keeps_the_permutation_and_frees_the_keys() {
+        let mut rng = Rng(23);
+        let x = random_points(&mut rng, 3000, Vector3::repeat(1.0));
+        let tags = shuffled_tags(&mut rng, 3000);
+        let mut s = SpatialSort::new();
+        let n = s.compute(&x, &tags, 3000, 0.05).expect("valid input").len();
+        assert_eq!(n, 3000);
+        assert_eq!(s.permutation().len(), 3000);
+        assert_eq!(s.keys.capacity(), 0);
     }
 
     #[test]
