@@ -18,6 +18,12 @@ const MU_BLOCK: f64 = 1.0;
 /// with the wall keywords `wall_kw` added to the wall's `pair_coeff`:
 /// `(v(t1), (v(t2) - v(t1))/(t2 - t1))`.
 fn slide_between(theta: f64, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
+    slide_with(theta, "", wall_kw, t1, t2)
+}
+
+/// [`slide_between`] with the keywords `block_kw` added to the block's
+/// `pair_coeff` (type 1).
+fn slide_with(theta: f64, block_kw: &str, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
     let (lx, ly) = (6.0 * DX, 4.0 * DX);
     let (mut sim, _) = new_sim(
         [0.0, 0.0, -0.04],
@@ -51,6 +57,7 @@ fn slide_between(theta: f64, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
         &format!(
             "pair_style sph/granular 0.012\n\
              pair_coeff * * rho0 1550 kappa 1e5 mu_s {MU_BLOCK}\n\
+             pair_coeff 1 1 mu_s {MU_BLOCK} {block_kw}\n\
              pair_coeff 2 2 wall yes mu_b {MU_B} mode slip {wall_kw}\n\
              neighbor 0.003 bin\n\
              fix w wall sph/wall floor\n\
@@ -72,7 +79,7 @@ fn slide_between(theta: f64, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
     let t1 = sim.system.time;
     let v2 = mean_vx(&mut sim, t2);
     let t2 = sim.system.time;
-    eprintln!("theta {theta} {wall_kw}: v({t1:.3}) = {v1:.4}, v({t2:.3}) = {v2:.4} m/s");
+    eprintln!("theta {theta} {block_kw} {wall_kw}: v({t1:.3}) = {v1:.4}, v({t2:.3}) = {v2:.4} m/s");
     (v1, (v2 - v1) / (t2 - t1))
 }
 
@@ -143,4 +150,59 @@ fn wall_pair_rule_gives_coulomb_sliding_on_mu_b() {
     let (_, a_sum) = slide_between(35.0, "wall_pair sum", 0.05, 0.2);
     eprintln!("wall_pair sum, 35 deg: {a_sum:.3} m/s^2");
     assert!(a_sum < 0.7 * coulomb, "default rule: {a_sum} m/s^2");
+}
+
+/// `wall_pair tangential` with `stress_law elastoplastic` on the block
+/// (docs/theory.md 3.4, "Tangential wall-pair rule"): the wall's normal
+/// support is Eq. 15's, its tangential traction is the block's own
+/// (elastic, with memory) up to `mu_b` times the normal stress, Coulomb
+/// friction on `mu_b` while it slides. The block's artificial viscosity is
+/// raised to `alpha 0.1`: the centred Eq. 16 does not see a velocity that
+/// alternates layer by layer (docs/theory.md 3.4, "Odd-even layer mode"),
+/// so an elastic stress never resists that mode, and with the default
+/// alpha it grows from the start-up to +-0.5 m/s per layer at 8 deg and
+/// the block slides on it; alpha 0.1 damps it (rigid sliding has no
+/// approaching pairs inside the block, so it does not act on the slide).
+const STICKY_BLOCK: &str = "stress_law elastoplastic alpha 0.1";
+
+#[test]
+fn tangential_rule_with_memory_holds_below_mu_b_and_slides_on_mu_b_above() {
+    let rad = |deg: f64| deg.to_radians();
+    // Below mu_b (tan 3 deg = 0.052, tan 8 deg = 0.141 < mu_b = 0.2): a
+    // sticking contact is an elastic spring, and gravity switched on at t =
+    // 0 sets the block vibrating about rest. For a mass on a spring under a
+    // suddenly applied force the speed never exceeds (F/m)/omega, here g
+    // sin(theta)/omega_1 with omega_1 = pi c_s/(2 H) the fundamental shear
+    // mode of an elastic layer of height H = 6 cm fixed at its base (c_s =
+    // sqrt(G/rho0) = 8.03 m/s for G = kappa: omega_1 = 210 1/s). Bound: twice
+    // that (the block also starts uncompressed and bounces vertically, which
+    // couples into the shear). Measured v(0.3 s), v(0.6 s): 3 deg -3.4e-3,
+    // -2.2e-4 m/s (bound 4.9e-3); 8 deg 7.1e-3, -3.3e-3 (bound 1.3e-2). Free
+    // sliding would reach g sin(theta) 0.3 s = 0.15 and 0.41 m/s at 0.3 s.
+    let omega = std::f64::consts::PI * (1e5f64 / RHO0).sqrt() / (2.0 * 6.0 * DX);
+    for theta in [3.0, 8.0] {
+        let (v1, a) = slide_with(theta, STICKY_BLOCK, "wall_pair tangential", 0.3, 0.6);
+        let v2 = v1 + a * 0.3;
+        let bound = 2.0 * G * rad(theta).sin() / omega;
+        eprintln!("tangential, {theta} deg: v {v1:.3e}, {v2:.3e} m/s; bound {bound:.3e}");
+        assert!(
+            v1.abs() < bound && v2.abs() < bound,
+            "{theta} deg: the block moves at {v1}, {v2} m/s (bound {bound})"
+        );
+    }
+    // Above mu_b: Coulomb sliding, g (sin - mu_b cos), over 0.05-0.2 s
+    // (later the odd-even mode, excited by the sliding contact, breaks the
+    // block's lattice up). Measured 16.7 deg: 0.998 m/s^2 against 0.940
+    // (mu_eff 0.194); 35 deg: 3.80 against 4.02 (mu_eff 0.227). Tolerance
+    // 10 %: the block's bottom layer is not in pure shear during the
+    // start-up bounce, and it passes over the wall lattice.
+    for theta in [16.7, 35.0] {
+        let (_, a) = slide_with(theta, STICKY_BLOCK, "wall_pair tangential", 0.05, 0.2);
+        let coulomb = G * (rad(theta).sin() - MU_B * rad(theta).cos());
+        eprintln!("tangential, {theta} deg: {a:.3} m/s^2, Coulomb {coulomb:.3}");
+        assert!(
+            (a - coulomb).abs() < 0.1 * coulomb,
+            "{theta} deg: acceleration {a} m/s^2 vs Coulomb {coulomb}"
+        );
+    }
 }

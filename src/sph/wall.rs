@@ -59,6 +59,57 @@ pub enum WallPairRule {
     /// stress, Eq. 15 read literally (the default): the basal friction
     /// lies between `mu_b` and the interior friction.
     Sum,
+    /// The stresses of [`WallPairRule::Sum`] with only their tangential
+    /// traction on the wall plane replaced, on both sides, by the interior
+    /// particle's own tangential traction capped at `mu_b` times that
+    /// side's normal stress plus `c` ([`cap_tangential_traction`]): the
+    /// normal support is Eq. 15's, the contact sticks while the interior
+    /// stress asks for less than Coulomb friction and slides on `mu_b`
+    /// beyond.
+    Tangential,
+}
+
+/// Stress `s` with its tangential traction on the plane of unit normal
+/// `n` replaced by a Coulomb contact's: with `t = s n`, `t_t = t - (n . t)
+/// n`, the result is `s - (n (x) t_t + t_t (x) n) + (n (x) t' + t' (x)
+/// n)`, so only the normal-tangential components change (`n = z`: `xz`,
+/// `yz`; the sign of `n` does not matter). `y = mu_b sigma_n + c`, `sigma_n
+/// = max(0, -n . s . n)` the side's normal compression. A sliding contact
+/// (`flowing(gdt, |d_t|, y)`, `d_t` the tangential part of `D_a n`, the
+/// shear rate along the wall) gets `t' = y d_t/(|d_t| + eps)`, Coulomb
+/// friction along the shear rate; a sticking one the tangential traction
+/// of `source` (the interior particle's stress with memory) capped at `y`.
+#[allow(clippy::too_many_arguments)]
+pub fn cap_tangential_traction(
+    s: &Sym3,
+    source: &Sym3,
+    d_a: &Sym3,
+    n: &Vector3<f64>,
+    mu_b: f64,
+    c: f64,
+    eps: f64,
+    gdt: f64,
+) -> Sym3 {
+    let m = s.to_matrix();
+    let tangential = |t: Vector3<f64>| t - n * n.dot(&t);
+    let own = tangential(m * n);
+    let sigma_n = (-n.dot(&(m * n))).max(0.0);
+    let y = (mu_b * sigma_n + c).max(0.0);
+    let rate = tangential(d_a.to_matrix() * n);
+    let rate_norm = rate.norm();
+    let new = if flowing(gdt, rate_norm, y) {
+        rate * (y / (rate_norm + eps))
+    } else {
+        let wanted = tangential(source.to_matrix() * n);
+        let norm = wanted.norm();
+        if norm > y {
+            wanted * (y / norm)
+        } else {
+            wanted
+        }
+    };
+    let change = (new - own) * n.transpose();
+    Sym3::from_upper(&(m + change + change.transpose()))
 }
 
 /// A wall: its stress mode, the material it presents (wall EOS with lower
@@ -164,7 +215,7 @@ impl Wall {
     ) -> (Matrix3<f64>, Matrix3<f64>) {
         let sigma_b = self.stress_seen(sigma_a, rho_b, strain_a);
         let sigma_aw = match self.pair_rule {
-            WallPairRule::Sum => *sigma_a,
+            WallPairRule::Sum | WallPairRule::Tangential => *sigma_a,
             WallPairRule::Wall => {
                 let m = &self.material;
                 let mu = m.friction().mu(strain_a.trace, strain_a.norm);
@@ -201,7 +252,7 @@ impl Wall {
         d_a: &Sym3,
     ) -> Sym3 {
         match self.pair_rule {
-            WallPairRule::Sum => *sigma_a,
+            WallPairRule::Sum | WallPairRule::Tangential => *sigma_a,
             WallPairRule::Wall => self.stress_seen_sym(sigma_a, p_a, strain_a, d_a),
         }
     }
@@ -262,10 +313,43 @@ impl Wall {
         gdt: f64,
     ) -> Sym3 {
         match self.pair_rule {
-            WallPairRule::Sum => *sigma_a,
+            WallPairRule::Sum | WallPairRule::Tangential => *sigma_a,
             WallPairRule::Wall => {
                 self.stress_seen_projected_sym(sigma_a, tau_a, p_a, strain_a, d_a, gdt)
             }
+        }
+    }
+
+    /// [`WallPairRule::Tangential`]: the pair `(s_a, s_b)` (the interior and
+    /// wall sides of [`WallPairRule::Sum`]) with the tangential traction on
+    /// the wall plane (unit normal `n` at the interior particle) of each
+    /// replaced by `sigma_a`'s, capped at the wall friction `mu_b` (at `a`'s
+    /// strain rate) times that side's normal stress plus `c`
+    /// ([`cap_tangential_traction`]). No slip keeps `(s_a, s_b)`; weighted
+    /// blends them with the capped pair.
+    #[allow(clippy::too_many_arguments)]
+    pub fn tangential_pair_sym(
+        &self,
+        s_a: &Sym3,
+        s_b: &Sym3,
+        sigma_a: &Sym3,
+        n: &Vector3<f64>,
+        strain_a: &StrainRate,
+        d_a: &Sym3,
+        gdt: f64,
+    ) -> (Sym3, Sym3) {
+        let m = &self.material;
+        let mu_b = m.friction().mu(strain_a.trace, strain_a.norm);
+        let capped = |s: &Sym3| {
+            cap_tangential_traction(s, sigma_a, d_a, n, mu_b, m.cohesion(), m.eps(), gdt)
+        };
+        match self.mode {
+            WallStressMode::NoSlip => (*s_a, *s_b),
+            WallStressMode::FrictionalSlip => (capped(s_a), capped(s_b)),
+            WallStressMode::Weighted(w) => (
+                s_a.blend(w, &capped(s_a), 1.0 - w),
+                s_b.blend(w, &capped(s_b), 1.0 - w),
+            ),
         }
     }
 
@@ -467,6 +551,64 @@ mod tests {
             let fl = w.stress_seen_projected_sym(&sa, &ta, 1000.0, &s, &d, 1e3);
             assert_eq!(fl, w.stress_seen_sym(&sa, 1000.0, &s, &d));
         }
+    }
+
+    #[test]
+    fn tangential_cap_changes_only_the_wall_plane_shear() {
+        // Wall normal z; side stress with sigma_zz = -1000 Pa (yield 0.18 x
+        // 1000 = 180 Pa at mu_b = 0.18, c = 0); source shear tau_xz = 100,
+        // tau_yz = 0: sticking (gdt = 0) transmits it, 2000 Pa is capped at
+        // 180 Pa along it; xx, yy, zz, xy untouched.
+        let n = Vector3::new(0.0, 0.0, 1.0);
+        let side = Sym3 {
+            xx: -900.0,
+            yy: -950.0,
+            zz: -1000.0,
+            xy: 7.0,
+            xz: 55.0,
+            yz: -3.0,
+        };
+        let d = Sym3::from_upper(&shear(2.0).tensor);
+        for (tau, expect) in [(100.0, 100.0), (2000.0, 180.0)] {
+            let source = Sym3 {
+                xz: tau,
+                ..Sym3::default()
+            };
+            let out = cap_tangential_traction(&side, &source, &d, &n, 0.18, 0.0, 1.44e-6, 0.0);
+            assert!((out.xz - expect).abs() < 1e-12 * expect, "{out:?}");
+            assert_eq!(
+                (out.xx, out.yy, out.zz, out.xy),
+                (-900.0, -950.0, -1000.0, 7.0)
+            );
+            assert!(out.yz.abs() < 1e-12);
+            // The sign of the normal does not matter.
+            let flipped = cap_tangential_traction(&side, &source, &d, &-n, 0.18, 0.0, 1.44e-6, 0.0);
+            assert!((flipped.xz - out.xz).abs() < 1e-12 * expect);
+        }
+        // Sliding (gdt |d_t| = 1e3 x 2 > 180): Coulomb along the shear rate
+        // D_xz = 2, whatever the source: 180 x 2/(2 + eps).
+        let source = Sym3::default();
+        let out = cap_tangential_traction(&side, &source, &d, &n, 0.18, 0.0, 1.44e-6, 1e3);
+        assert!((out.xz - 180.0 * 2.0 / (2.0 + 1.44e-6)).abs() < 1e-9);
+        // The pair: no slip keeps both sides; frictional slip caps both
+        // sides at their own normal stress.
+        let w = wall(WallStressMode::FrictionalSlip).with_pair_rule(WallPairRule::Tangential);
+        let s_b = Sym3 { zz: -500.0, ..side };
+        let big = Sym3 {
+            xz: 2000.0,
+            ..Sym3::default()
+        };
+        let (a, b) = w.tangential_pair_sym(&side, &s_b, &big, &n, &shear(2.0), &d, 0.0);
+        assert!(
+            (a.xz - 180.0).abs() < 1e-9 && (b.xz - 90.0).abs() < 1e-9,
+            "{a:?} {b:?}"
+        );
+        let ns = wall(WallStressMode::NoSlip);
+        assert_eq!(
+            ns.tangential_pair_sym(&side, &s_b, &big, &n, &shear(2.0), &d, 0.0),
+            (side, s_b)
+        );
+        assert_eq!(w.interior_side_sym(&side, 900.0, &shear(2.0), &d), side);
     }
 
     #[test]

@@ -319,14 +319,14 @@ impl SphGranular {
                     c.wall_pair = Some(match args.get(v).copied() {
                         Some("wall") => WallPairRule::Wall,
                         Some("sum") => WallPairRule::Sum,
+                        Some("tangential") => WallPairRule::Tangential,
                         Some(t) => {
                             return Err(ArgError::new(v, format!("unknown wall-pair rule '{t}'"))
-                                .expected("wall or sum"))
+                                .expected("sum, wall or tangential"))
                         }
                         None => {
-                            return Err(
-                                ArgError::new(v, "missing wall-pair rule").expected("wall or sum")
-                            )
+                            return Err(ArgError::new(v, "missing wall-pair rule")
+                                .expected("sum, wall or tangential"))
                         }
                     })
                 }
@@ -371,18 +371,19 @@ impl SphGranular {
 }
 
 /// Distance of interior atom `x` to wall surface `surface`, negative when
-/// `x` is inside the wall body (it penetrated; Eq. 18 then uses chi_max).
+/// `x` is inside the wall body (it penetrated; Eq. 18 then uses chi_max),
+/// and the surface normal there (zero without a surface).
 #[inline]
-fn distance_to(surface: Option<&dyn Region>, x: &Vector3<f64>) -> f64 {
-    match surface.and_then(|r| r.surface_distance(x).map(|(d, _)| (d, r.contains(x)))) {
-        Some((d, inside)) => {
+fn distance_to(surface: Option<&dyn Region>, x: &Vector3<f64>) -> (f64, Vector3<f64>) {
+    match surface.and_then(|r| r.surface_distance(x).map(|(d, n)| (d, n, r.contains(x)))) {
+        Some((d, n, inside)) => {
             if inside {
-                -d
+                (-d, n)
             } else {
-                d
+                (d, n)
             }
         }
-        None => 0.0,
+        None => (0.0, Vector3::zeros()),
     }
 }
 
@@ -390,7 +391,7 @@ fn distance_to(surface: Option<&dyn Region>, x: &Vector3<f64>) -> f64 {
 struct SurfaceDistances<'a> {
     surfaces: &'a [Option<&'a dyn Region>],
     x: Vector3<f64>,
-    seen: [(u32, f64); 4],
+    seen: [(u32, f64, Vector3<f64>); 4],
     n: usize,
 }
 
@@ -399,7 +400,7 @@ impl<'a> SurfaceDistances<'a> {
         SurfaceDistances {
             surfaces,
             x,
-            seen: [(0, 0.0); 4],
+            seen: [(0, 0.0, Vector3::zeros()); 4],
             n: 0,
         }
     }
@@ -407,18 +408,24 @@ impl<'a> SurfaceDistances<'a> {
     /// `d_a` for wall index `w` (`atoms.wall`, from 1; 0 gives 0).
     #[inline]
     fn get(&mut self, w: u32) -> f64 {
-        if let Some(&(_, d)) = self.seen[..self.n].iter().find(|(k, _)| *k == w) {
-            return d;
+        self.hit(w).0
+    }
+
+    /// `d_a` and the surface normal for wall index `w`.
+    #[inline]
+    fn hit(&mut self, w: u32) -> (f64, Vector3<f64>) {
+        if let Some(&(_, d, n)) = self.seen[..self.n].iter().find(|(k, _, _)| *k == w) {
+            return (d, n);
         }
         let surface = (w as usize)
             .checked_sub(1)
             .and_then(|k| self.surfaces.get(k).copied().flatten());
-        let d = distance_to(surface, &self.x);
+        let (d, n) = distance_to(surface, &self.x);
         if self.n < self.seen.len() {
-            self.seen[self.n] = (w, d);
+            self.seen[self.n] = (w, d, n);
             self.n += 1;
         }
-        d
+        (d, n)
     }
 }
 
@@ -1072,11 +1079,18 @@ impl SphGranular {
                                 gdt,
                             ),
                         };
-                        (
-                            w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b]),
-                            side.1,
-                            sigma_b.div(rho[b] * rho[b]),
-                        )
+                        let (d, n) = dist.hit(wall[b]);
+                        let vb = w.velocity_seen(&va, &wall_vel[b], d, wall_dist[b]);
+                        if w.pair_rule() == WallPairRule::Tangential {
+                            // docs/theory.md 3.4: only the tangential
+                            // traction on the wall plane changes.
+                            let (aw, bw) = w.tangential_pair_sym(
+                                &sigma_a, &sigma_b, &sigma_a, &n, &strain_a, &d_a, gdt,
+                            );
+                            (vb, aw.div(rho_a * rho_a), bw.div(rho[b] * rho[b]))
+                        } else {
+                            (vb, side.1, sigma_b.div(rho[b] * rho[b]))
+                        }
                     } else {
                         (vest[b], s_a, s_all[b])
                     };
