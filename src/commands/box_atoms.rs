@@ -8,6 +8,7 @@ use super::atom_util::{
 };
 use super::park::RanPark;
 use super::CommandEntry;
+use crate::comm::ReduceOp;
 use crate::input::diagnostics::Result;
 use crate::input::evaluate;
 use crate::input::variables::Variable;
@@ -132,6 +133,19 @@ fn create_box(sim: &mut Simulation, args: &Args) -> Result<()> {
         fmt_vec(&domain.lo()),
         fmt_vec(&domain.hi())
     ));
+    sim.engine.comm.setup(&domain).map_err(|e| {
+        args.error(e.to_string())
+            .hint("see docs/commands/processors.md")
+    })?;
+    if let Some(d) = sim.engine.comm.decomposition() {
+        let g = d.grid();
+        if sim.engine.comm.size() > 1 {
+            sim.console.line(&format!(
+                "  {} by {} by {} MPI processor grid",
+                g[0], g[1], g[2]
+            ));
+        }
+    }
     sim.system.domain = Some(domain);
     sim.system.ntypes = n as usize;
     sim.system.type_mass = vec![None; n as usize];
@@ -329,7 +343,13 @@ fn create_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
     let atoms = &mut sim.system.atoms;
     atoms.truncate_halo();
     let first = atoms.nlocal;
-    let first_tag = atoms.max_tag() + 1;
+    // Every rank makes every atom, with the tags one rank would give them,
+    // and keeps those in its sub-box.
+    let first_tag = sim
+        .engine
+        .comm
+        .allreduce(atoms.max_tag() as f64, ReduceOp::Max) as i64
+        + 1;
     for (tag, (x, t, image)) in (first_tag..).zip(&positions) {
         let mass = sim.system.type_mass[*t as usize - 1].unwrap_or(0.0);
         atoms.push_local(NewAtom {
@@ -343,6 +363,12 @@ fn create_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
         atoms.image[i] = *image;
     }
     wrap_and_check(sim, args, first, Some(1))?;
+    let atoms = &mut sim.system.atoms;
+    let comm = &sim.engine.comm;
+    let others: Vec<bool> = (0..atoms.nlocal)
+        .map(|i| i >= first && !comm.owns(&atoms.x[i]))
+        .collect();
+    atoms.retain_local(&others);
     sim.console
         .line(&format!("Created {} atoms", positions.len()));
     let d = sim.system.domain.as_ref().unwrap_or(&domain);
@@ -559,7 +585,16 @@ fn random_atoms(
     let mut out: Created = Vec::new();
     let existing: Vec<Vector3<f64>> = {
         let a = &sim.system.atoms;
-        a.x[..a.nlocal].to_vec()
+        let mine: Vec<f64> = a.x[..a.nlocal]
+            .iter()
+            .flat_map(|x| x.iter().copied())
+            .collect();
+        sim.engine
+            .comm
+            .allgather(&mine)
+            .chunks_exact(3)
+            .map(Vector3::from_column_slice)
+            .collect()
     };
     let mut failed = 0u64;
     for _ in 0..n {
@@ -650,19 +685,24 @@ fn delete_atoms(sim: &mut Simulation, args: &Args) -> Result<()> {
         "overlap" => overlap_removals(sim, args)?,
         _ => random_removals(sim, args)?,
     };
-    let deleted = remove.iter().filter(|&&r| r).count();
+    let comm = &sim.engine.comm;
+    let deleted = comm.allreduce_sum(remove.iter().filter(|&&r| r).count() as f64);
     let atoms = &mut sim.system.atoms;
     atoms.retain_local(&remove);
     if compress {
-        // New tags 1..N in the order of the old ones: the same whatever the
-        // number of ranks or the storage order.
-        let mut order: Vec<usize> = (0..atoms.nlocal).collect();
-        order.sort_by_key(|&i| atoms.tag[i]);
-        for (new, &i) in order.iter().enumerate() {
-            atoms.tag[i] = new as i64 + 1;
+        // New tags 1..N in the order of the old ones (of all ranks): the
+        // same whatever the number of ranks or the storage order.
+        let mine: Vec<f64> = atoms.tag[..atoms.nlocal]
+            .iter()
+            .map(|&t| t as f64)
+            .collect();
+        let mut all: Vec<i64> = comm.allgather(&mine).iter().map(|&t| t as i64).collect();
+        all.sort_unstable();
+        for t in &mut atoms.tag[..atoms.nlocal] {
+            *t = all.binary_search(t).map_or(*t, |k| k as i64 + 1);
         }
     }
-    let total = atoms.nlocal;
+    let total = comm.allreduce_sum(atoms.nlocal as f64);
     sim.console
         .line(&format!("Deleted {deleted} atoms, new total = {total}"));
     Ok(())
@@ -683,29 +723,43 @@ fn overlap_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
     let Some(domain) = sim.system.domain.as_ref() else {
         return Ok(Vec::new());
     };
+    // Every rank runs the search over the atoms of all ranks (in tag order,
+    // as with one rank) and removes its own.
     let atoms = &sim.system.atoms;
     let n = atoms.nlocal;
-    let bins = Bins::new(domain, &atoms.x[..n], cutoff);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&i| atoms.tag[i]);
-    let mut remove = vec![false; n];
+    let mut mine = Vec::with_capacity(5 * n);
+    for i in 0..n {
+        mine.extend_from_slice(&[atoms.tag[i] as f64, f64::from(atoms.mask[i])]);
+        mine.extend_from_slice(atoms.x[i].as_slice());
+    }
+    let all = sim.engine.comm.allgather(&mine);
+    let rows: Vec<&[f64]> = all.chunks_exact(5).collect();
+    let tags: Vec<i64> = rows.iter().map(|r| r[0] as i64).collect();
+    let masks: Vec<u32> = rows.iter().map(|r| r[1] as u32).collect();
+    let x: Vec<Vector3<f64>> = rows
+        .iter()
+        .map(|r| Vector3::from_column_slice(&r[2..]))
+        .collect();
+    let bins = Bins::new(domain, &x, cutoff);
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by_key(|&i| tags[i]);
+    let mut gone = vec![false; x.len()];
     let cut2 = cutoff * cutoff;
     for &i in &order {
-        if atoms.mask[i] & g1 == 0 {
+        if masks[i] & g1 == 0 {
             continue;
         }
-        let hit = bins.neighbours(domain, &atoms.x[i]).into_iter().any(|j| {
+        let hit = bins.neighbours(domain, &x[i]).into_iter().any(|j| {
             j != i
-                && !remove[j]
-                && atoms.mask[j] & g2 != 0
-                && domain
-                    .minimum_image(&(atoms.x[i] - atoms.x[j]))
-                    .norm_squared()
-                    < cut2
+                && !gone[j]
+                && masks[j] & g2 != 0
+                && domain.minimum_image(&(x[i] - x[j])).norm_squared() < cut2
         });
-        remove[i] = hit;
+        gone[i] = hit;
     }
-    Ok(remove)
+    let removed: std::collections::HashSet<i64> =
+        (0..x.len()).filter(|&k| gone[k]).map(|k| tags[k]).collect();
+    Ok((0..n).map(|i| removed.contains(&atoms.tag[i])).collect())
 }
 
 /// A regular grid of cells at least `cutoff` wide over the box, for the
@@ -821,11 +875,21 @@ fn random_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
     let mut random = RanPark::new(seed).map_err(|m| args.error_at(6, m))?;
     let atoms = &sim.system.atoms;
     let n = atoms.nlocal;
-    let mut candidates: Vec<usize> = (0..n)
+    let candidates: Vec<usize> = (0..n)
         .filter(|&i| atoms.mask[i] & bit != 0 && reg.is_none_or(|r| r.contains(&atoms.x[i])))
         .collect();
-    candidates.sort_by_key(|&i| atoms.tag[i]);
-    let m = candidates.len();
+    // The draws run over the candidates of all ranks in tag order, so the
+    // same atoms go for any number of ranks.
+    let mine: Vec<f64> = candidates.iter().map(|&i| atoms.tag[i] as f64).collect();
+    let mut all: Vec<i64> = sim
+        .engine
+        .comm
+        .allgather(&mine)
+        .iter()
+        .map(|&t| t as i64)
+        .collect();
+    all.sort_unstable();
+    let m = all.len();
     if by_count {
         if value < 0.0 || value.fract() != 0.0 {
             return Err(args
@@ -845,20 +909,20 @@ fn random_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
             .error_at(2, format!("fraction must be between 0 and 1, got {value}"))
             .expected("a fraction 0 <= f <= 1"));
     }
-    let mut remove = vec![false; n];
+    let mut gone = vec![false; m];
     if exact {
         let k = if by_count {
             value as usize
         } else {
             (value * m as f64) as usize
         };
-        let mut order = candidates.clone();
+        let mut order: Vec<usize> = (0..m).collect();
         for s in 0..k {
             let j = s + ((random.uniform() * (m - s) as f64) as usize).min(m - s - 1);
             order.swap(s, j);
         }
-        for &i in &order[..k] {
-            remove[i] = true;
+        for &g in &order[..k] {
+            gone[g] = true;
         }
     } else {
         let p = if by_count {
@@ -870,8 +934,14 @@ fn random_removals(sim: &Simulation, args: &Args) -> Result<Vec<bool>> {
         } else {
             value
         };
-        for &i in &candidates {
-            remove[i] = random.uniform() <= p;
+        for g in gone.iter_mut() {
+            *g = random.uniform() <= p;
+        }
+    }
+    let mut remove = vec![false; n];
+    for &i in &candidates {
+        if let Ok(g) = all.binary_search(&atoms.tag[i]) {
+            remove[i] = gone[g];
         }
     }
     Ok(remove)

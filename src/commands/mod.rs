@@ -4,12 +4,14 @@
 pub mod args;
 pub mod atom_util;
 pub mod box_atoms;
+pub mod dump;
 pub mod flow;
 pub mod group;
 pub mod lattice;
 pub mod monitor;
 pub mod output;
 pub mod output_setup;
+pub mod parallel;
 pub mod park;
 pub mod region;
 pub mod registry;

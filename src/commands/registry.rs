@@ -1,22 +1,26 @@
 //! Every command talus knows: one line each.
 
 use super::{
-    box_atoms, flow, group, lattice, output, output_setup, region, restart, run_setup, set, setup,
-    variable, velocity, CommandEntry,
+    box_atoms, dump, flow, group, lattice, output, output_setup, parallel, region, restart,
+    run_setup, set, setup, variable, velocity, CommandEntry,
 };
 
 /// All commands, in the order `talus -h` lists them.
 pub const COMMANDS: &[CommandEntry] = &[
     setup::ATOM_MODIFY,
     setup::ATOM_STYLE,
+    parallel::BALANCE,
     setup::BOUNDARY,
     flow::CLEAR,
+    parallel::COMM_MODIFY,
     output_setup::COMPUTE,
     box_atoms::CREATE_ATOMS,
     box_atoms::CREATE_BOX,
     box_atoms::DELETE_ATOMS,
     setup::DIMENSION,
     box_atoms::DISPLACE_ATOMS,
+    dump::DUMP,
+    dump::DUMP_MODIFY,
     output::ECHO,
     run_setup::FIX,
     group::GROUP,
@@ -33,6 +37,7 @@ pub const COMMANDS: &[CommandEntry] = &[
     run_setup::PAIR_COEFF,
     run_setup::PAIR_STYLE,
     output::PRINT,
+    parallel::PROCESSORS,
     flow::QUIT,
     restart::READ_RESTART,
     region::REGION,
@@ -44,10 +49,12 @@ pub const COMMANDS: &[CommandEntry] = &[
     output_setup::THERMO_STYLE,
     run_setup::TIMESTEP,
     output_setup::UNCOMPUTE,
+    dump::UNDUMP,
     run_setup::UNFIX,
     setup::UNITS,
     variable::VARIABLE,
     velocity::VELOCITY,
+    parallel::WRITE_STATE,
     restart::WRITE_RESTART,
 ];
 

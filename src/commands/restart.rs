@@ -305,7 +305,11 @@ fn capture(sim: &Simulation) -> std::result::Result<RestartData, String> {
 
 #[cfg(feature = "hdf5")]
 fn write_file(sim: &mut Simulation, path: &Path) -> std::result::Result<(), String> {
+    // Every rank takes part in the gather; rank 0 writes the one file.
     let data = capture(sim)?;
+    if !sim.console.writer {
+        return Ok(());
+    }
     crate::output::restart_file::write(path, &data)
 }
 
@@ -467,6 +471,13 @@ fn apply(sim: &mut Simulation, data: RestartData, path: &Path) -> std::result::R
         ..System::default()
     };
     sim.rngs = rngs;
+    if let Some(domain) = sim.system.domain.as_ref() {
+        // Under MPI, atoms go to the ranks that own their positions.
+        let comm = &mut sim.engine.comm;
+        comm.setup(domain).map_err(|e| e.to_string())?;
+        comm.redistribute(&mut sim.system.atoms, domain)
+            .map_err(|e| e.to_string())?;
+    }
     sim.restart.pending = data.fixes;
     sim.restart.pair_commands.clear();
     for (k, words) in data.pair.iter().enumerate() {
