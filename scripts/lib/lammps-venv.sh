@@ -11,7 +11,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 VENV="${TALUS_LAMMPS_VENV:-${CARGO_TARGET_DIR:-$ROOT/target}/lammps-venv}"
 LMP="$VENV/bin/lmp"
 
-if [ ! -x "$LMP" ] || ! LD_LIBRARY_PATH="$VENV/lib" "$LMP" -h 2>/dev/null | grep -q "sph/taitwater"; then
+if [ ! -x "$LMP" ] || ! LD_LIBRARY_PATH="$VENV/lib" "$LMP" -h 2>/dev/null | grep "sph/taitwater" >/dev/null; then
     echo "lammps-venv: installing stock LAMMPS into $VENV" >&2
     mkdir -p "$(dirname "$VENV")"
     if ! python3 -m venv "$VENV" >&2; then
@@ -22,7 +22,7 @@ if [ ! -x "$LMP" ] || ! LD_LIBRARY_PATH="$VENV/lib" "$LMP" -h 2>/dev/null | grep
         echo "lammps-venv: pip install \"lammps[mpi]\" failed (no network?)" >&2
         exit 1
     fi
-    if ! LD_LIBRARY_PATH="$VENV/lib" "$LMP" -h 2>/dev/null | grep -q "sph/taitwater"; then
+    if ! LD_LIBRARY_PATH="$VENV/lib" "$LMP" -h 2>/dev/null | grep "sph/taitwater" >/dev/null; then
         echo "lammps-venv: $LMP has no SPH package" >&2
         exit 1
     fi
