@@ -12,8 +12,19 @@ use mpi_support::{mpirun, root, scratch, skip, talus};
 use std::time::Duration;
 use talus::output::h5md::H5mdReader;
 
+/// What a dump holds of the grain group, frame by frame.
+#[derive(Debug, PartialEq)]
+struct Contents {
+    steps: Vec<i64>,
+    times: Vec<f64>,
+    /// Atom ids of each frame.
+    ids: Vec<Vec<i64>>,
+    /// Positions, velocities and densities of each frame, in file order.
+    values: Vec<Vec<f64>>,
+}
+
 /// Every number of every frame of the grain group, in file order.
-fn contents(path: &std::path::Path) -> (Vec<i64>, Vec<f64>, Vec<Vec<i64>>, Vec<Vec<f64>>) {
+fn contents(path: &std::path::Path) -> Contents {
     let r = H5mdReader::open(path, "grain").unwrap_or_else(|e| panic!("{e}"));
     assert!(r.frame_count() >= 3, "{} frames", r.frame_count());
     let mut ids = Vec::new();
@@ -26,7 +37,12 @@ fn contents(path: &std::path::Path) -> (Vec<i64>, Vec<f64>, Vec<Vec<i64>>, Vec<V
         }
         values.push(v);
     }
-    (r.steps().unwrap(), r.times().unwrap(), ids, values)
+    Contents {
+        steps: r.steps().unwrap(),
+        times: r.times().unwrap(),
+        ids,
+        values,
+    }
 }
 
 #[test]
@@ -70,8 +86,8 @@ fn dump_is_one_file_bitwise_the_same_on_1_2_4_ranks() {
     };
     let serial = run(None, "serial.h5");
     // Ids sorted, one row per grain, and the grains moved.
-    assert!(serial.2[0].windows(2).all(|w| w[0] < w[1]));
-    assert_ne!(serial.3[0], serial.3[serial.3.len() - 1]);
+    assert!(serial.ids[0].windows(2).all(|w| w[0] < w[1]));
+    assert_ne!(serial.values[0], serial.values[serial.values.len() - 1]);
     for ranks in [2, 4] {
         let parallel = run(Some(ranks), &format!("np{ranks}.h5"));
         assert_eq!(parallel, serial, "{ranks} ranks");
