@@ -186,7 +186,16 @@ impl EvalContext for SimContext<'_> {
                 let local = (0..a.nlocal)
                     .map(|i| 0.5 * a.mass[i] * a.v[i].norm_squared())
                     .sum();
-                self.comm().allreduce_sum(local)
+                let ke = self.comm().allreduce_sum(local);
+                // As the thermo column: per atom under `thermo_modify norm
+                // yes` (the default of lj units), as LAMMPS's thermo keywords
+                // in formulas.
+                let natoms = self.comm().allreduce_sum(a.nlocal as f64);
+                if natoms > 0.0 && self.sim.engine.thermo.normalizes(sys.units) {
+                    ke / natoms
+                } else {
+                    ke
+                }
             }),
             "xlo" | "xhi" | "ylo" | "yhi" | "zlo" | "zhi" | "lx" | "ly" | "lz" | "vol" => {
                 self.require_box().map(|d| match name {
