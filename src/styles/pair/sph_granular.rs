@@ -303,33 +303,26 @@ impl SphGranular {
                 "shear" => c.shear = Some(number(v, "a shear modulus in pressure units")?),
                 "rigid_steps" => c.rigid_steps = Some(number(v, "a number of steps > 0")?),
                 "stress_law" => {
-                    c.elastoplastic = Some(match args.get(v).copied() {
-                        Some("viscous") => false,
-                        Some("elastoplastic") => true,
-                        Some(t) => {
-                            return Err(ArgError::new(v, format!("unknown stress law '{t}'"))
-                                .expected("viscous or elastoplastic"))
-                        }
-                        None => {
-                            return Err(ArgError::new(v, "missing stress law")
-                                .expected("viscous or elastoplastic"))
-                        }
-                    })
+                    c.elastoplastic = Some(keyword_choice(
+                        args,
+                        v,
+                        "stress law",
+                        &[("viscous", false), ("elastoplastic", true)],
+                        "viscous or elastoplastic",
+                    )?)
                 }
                 "wall_pair" => {
-                    c.wall_pair = Some(match args.get(v).copied() {
-                        Some("wall") => WallPairRule::Wall,
-                        Some("sum") => WallPairRule::Sum,
-                        Some("tangential") => WallPairRule::Tangential,
-                        Some(t) => {
-                            return Err(ArgError::new(v, format!("unknown wall-pair rule '{t}'"))
-                                .expected("sum, wall or tangential"))
-                        }
-                        None => {
-                            return Err(ArgError::new(v, "missing wall-pair rule")
-                                .expected("sum, wall or tangential"))
-                        }
-                    })
+                    c.wall_pair = Some(keyword_choice(
+                        args,
+                        v,
+                        "wall-pair rule",
+                        &[
+                            ("wall", WallPairRule::Wall),
+                            ("sum", WallPairRule::Sum),
+                            ("tangential", WallPairRule::Tangential),
+                        ],
+                        "sum, wall or tangential",
+                    )?)
                 }
                 "mode" => {
                     c.mode = Some(match args.get(v).copied() {
@@ -1278,4 +1271,23 @@ impl Pair for SphGranular {
     fn describe(&self) -> String {
         format!("sph/granular h = {} (cutoff {})", self.h, 2.0 * self.h)
     }
+}
+
+/// The value named by the word `args[v]` among `choices`, with a
+/// diagnostic at that word when it is missing or unknown.
+fn keyword_choice<T: Copy>(
+    args: &[&str],
+    v: usize,
+    what: &str,
+    choices: &[(&str, T)],
+    expected: &str,
+) -> Result<T, ArgError> {
+    let Some(&word) = args.get(v) else {
+        return Err(ArgError::new(v, format!("missing {what}")).expected(expected));
+    };
+    choices
+        .iter()
+        .find(|(name, _)| *name == word)
+        .map(|&(_, value)| value)
+        .ok_or_else(|| ArgError::new(v, format!("unknown {what} '{word}'")).expected(expected))
 }
