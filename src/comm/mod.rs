@@ -103,8 +103,10 @@ impl Fields {
     pub const KIND: Fields = Fields(1 << 12);
     /// LAMMPS SPH energy fields (`drho`, `esph`, `desph`, `cv`).
     pub const ENERGY: Fields = Fields(1 << 13);
+    /// Velocity gradient (Eq. 16).
+    pub const VGRAD: Fields = Fields(1 << 14);
     /// Every field.
-    pub const ALL: Fields = Fields((1 << 14) - 1);
+    pub const ALL: Fields = Fields((1 << 15) - 1);
 
     /// Whether every field of `other` is in `self`.
     pub const fn contains(self, other: Fields) -> bool {

@@ -102,6 +102,9 @@ pub fn pack_fields(
         put9(buf, &atoms.strain[i]);
         buf.push(atoms.strain_rate[i]);
     }
+    if fields.contains(Fields::VGRAD) {
+        put9(buf, &atoms.vgrad[i]);
+    }
     if fields.contains(Fields::MU) {
         buf.push(atoms.mu[i]);
         buf.push(atoms.beta[i]);
@@ -153,6 +156,9 @@ pub fn unpack_fields(atoms: &mut Atoms, j: usize, fields: Fields, r: &mut Reader
     if fields.contains(Fields::STRAIN) {
         atoms.strain[j] = r.nine();
         atoms.strain_rate[j] = r.one();
+    }
+    if fields.contains(Fields::VGRAD) {
+        atoms.vgrad[j] = r.nine();
     }
     if fields.contains(Fields::MU) {
         atoms.mu[j] = r.one();
@@ -217,6 +223,7 @@ mod tests {
         a.pressure[0] = 12.0;
         a.stress[0] = Matrix3::from_fn(|i, j| (3 * i + j) as f64);
         a.strain[0] = Matrix3::from_fn(|i, j| (i + 2 * j) as f64);
+        a.vgrad[0] = Matrix3::from_fn(|i, j| (5 * i + j) as f64);
         a.strain_rate[0] = 0.25;
         a.mu[0] = 0.3;
         a.beta[0] = 0.01;

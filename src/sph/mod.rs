@@ -15,6 +15,7 @@ pub mod eos;
 pub mod error;
 pub mod friction;
 pub mod gradient;
+pub mod hourglass;
 pub mod kernel;
 pub mod lammps_sph;
 pub mod lucy;

@@ -35,6 +35,7 @@ macro_rules! per_atom_fields {
             beta,
             stress,
             strain,
+            vgrad,
             wall,
             wall_dist,
             wall_vel
@@ -93,6 +94,9 @@ pub struct Atoms {
     pub stress: Vec<Matrix3<f64>>,
     /// Full strain-rate tensor D (Eq. 2), kept for walls and output.
     pub strain: Vec<Matrix3<f64>>,
+    /// Velocity gradient `L_ij = dv_i/dx_j` (Eq. 16) of the last stress
+    /// pass, kept for the hourglass control (`sph::hourglass`).
+    pub vgrad: Vec<Matrix3<f64>>,
     /// Wall surface of a wall particle: 0 for none, else 1 + the index of
     /// the surface in the run's wall table (set by `fix sph/wall`).
     pub wall: Vec<u32>,
@@ -164,6 +168,7 @@ impl Atoms {
         self.beta.push(0.0);
         self.stress.push(Matrix3::zeros());
         self.strain.push(Matrix3::zeros());
+        self.vgrad.push(Matrix3::zeros());
         self.wall.push(0);
         self.wall_dist.push(0.0);
         self.wall_vel.push(zero);

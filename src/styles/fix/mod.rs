@@ -16,3 +16,4 @@ pub mod sph;
 pub mod sph_granular;
 pub mod sph_stationary;
 pub mod sph_wall;
+pub mod viscous;

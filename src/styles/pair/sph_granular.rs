@@ -32,6 +32,9 @@
 
 use crate::comm::Fields;
 use crate::run::{ArgError, Pair, PairContext, RunError, WallTable};
+use crate::sph::hourglass::{
+    hourglass_coefficient, hourglass_pair_term, hourglass_viscosity, residual_velocity,
+};
 use crate::sph::{
     add_velocity_gradient_term, default_epsilon, elastoplastic_stress, flowing, granular_stress,
     momentum_pair_term_sym, shepard_density_from_sum, summation_density, ArtificialViscosity,
@@ -107,6 +110,9 @@ pub struct TypeCoeffs {
     pub shear: Option<f64>,
     /// `rigid_steps N` of the elastoplastic law (default 10).
     pub rigid_steps: Option<f64>,
+    /// `hourglass A`: hourglass control between interior particles
+    /// (default 0, off; `sph::hourglass`).
+    pub hourglass: Option<f64>,
 }
 
 /// What a type is once the run starts.
@@ -122,6 +128,8 @@ struct TypeModel {
     /// `stress_law elastoplastic` (interior types), `None` for the
     /// memoryless Eq. 2.
     shear: Option<RigidRegime>,
+    /// Hourglass-control coefficient `A` (0: off).
+    hourglass: f64,
 }
 
 /// The pair style.
@@ -139,6 +147,8 @@ pub struct SphGranular {
     alpha_of_type: Vec<f64>,
     /// The elastoplastic parameters of each type by type number.
     shear_of_type: Vec<Option<RigidRegime>>,
+    /// The hourglass coefficient of each type by type number.
+    hourglass_of_type: Vec<f64>,
     scratch: Scratch,
 }
 
@@ -159,6 +169,7 @@ impl SphGranular {
             wall_of_type: Vec::new(),
             alpha_of_type: Vec::new(),
             shear_of_type: Vec::new(),
+            hourglass_of_type: Vec::new(),
             scratch: Scratch::default(),
         })
     }
@@ -200,6 +211,7 @@ impl SphGranular {
         let material = Material::new(eos, friction, c.cohesion.unwrap_or(0.0), eps).map_err(err)?;
         let alpha = c.alpha.unwrap_or(DEFAULT_ALPHA);
         ArtificialViscosity::new(alpha, self.h).map_err(err)?;
+        let hourglass = hourglass_coefficient(c.hourglass.unwrap_or(0.0)).map_err(err)?;
         let shear = if c.elastoplastic.unwrap_or(false) {
             let n = c.rigid_steps.unwrap_or(DEFAULT_RIGID_STEPS);
             Some(RigidRegime::new(c.shear.unwrap_or(kappa), n).map_err(err)?)
@@ -212,6 +224,7 @@ impl SphGranular {
                 wall: None,
                 alpha,
                 shear,
+                hourglass,
             });
         }
         let wall_law = match c.mu_b {
@@ -244,6 +257,7 @@ impl SphGranular {
             wall: Some(wall),
             alpha,
             shear: None,
+            hourglass: 0.0,
         })
     }
 
@@ -302,6 +316,7 @@ impl SphGranular {
                 "chi_max" => c.chi_max = Some(number(v, "a number >= 1")?),
                 "shear" => c.shear = Some(number(v, "a shear modulus in pressure units")?),
                 "rigid_steps" => c.rigid_steps = Some(number(v, "a number of steps > 0")?),
+                "hourglass" => c.hourglass = Some(number(v, "a hourglass coefficient >= 0")?),
                 "stress_law" => {
                     c.elastoplastic = Some(keyword_choice(
                         args,
@@ -355,7 +370,7 @@ impl SphGranular {
                 )
                 .expected(
                     "rho0 kappa gamma mu_s mu_p dstar cohesion eta dilatancy alpha eps wall mu_b \
-                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair stress_law shear rigid_steps",
+                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair stress_law shear rigid_steps hourglass",
                 )),
             }
             i += 2;
@@ -803,6 +818,7 @@ impl SphGranular {
             mu,
             beta,
             stress,
+            vgrad,
             ..
         } = &mut *ctx.atoms;
         let n = *nlocal;
@@ -842,13 +858,14 @@ impl SphGranular {
             &mut mu[..n],
             &mut beta[..n],
             &mut stress[..n],
+            &mut vgrad[..n],
         )
             .into_par_iter()
             .enumerate()
             .with_min_len(CHUNK)
             .for_each_init(
                 Pairs::default,
-                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out))| {
+                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out, l_out))| {
                     let model = self.model(kind[a]);
                     let rho_a = rho[a];
                     let material = &model.material;
@@ -860,6 +877,7 @@ impl SphGranular {
                         *mu_out = 0.0;
                         *beta_out = 0.0;
                         *s_out = Matrix3::from_diagonal_element(-p);
+                        *l_out = Matrix3::zeros();
                         return;
                     }
                     let xa = x[a];
@@ -927,6 +945,7 @@ impl SphGranular {
                         }
                     };
                     *d_out = strain.tensor;
+                    *l_out = l;
                     *norm_out = strain.norm;
                     *p_out = p;
                     *mu_out = mu;
@@ -945,6 +964,7 @@ impl SphGranular {
         let h = self.h;
         let alpha_of_type = &self.alpha_of_type[..];
         let shear_of_type = &self.shear_of_type[..];
+        let hourglass_of_type = &self.hourglass_of_type[..];
         let ctx_dt = ctx.dt;
         let Atoms {
             nlocal,
@@ -960,6 +980,7 @@ impl SphGranular {
             wall,
             wall_dist,
             wall_vel,
+            vgrad,
             f,
             ..
         } = &mut *ctx.atoms;
@@ -976,7 +997,7 @@ impl SphGranular {
             &wall_dist[..na],
             &wall_vel[..na],
         );
-        let (strain, strain_rate) = (&*strain, &*strain_rate);
+        let (strain, strain_rate, vgrad) = (&*strain, &*strain_rate, &vgrad[..na]);
         // Sound speeds and 1/rho^2 from pass 2 (rho has not changed since).
         let aux = self.aux();
         let aux = &aux[..na];
@@ -1102,6 +1123,20 @@ impl SphGranular {
                     let f = kf[i];
                     let g = Vector3::new(dx[i] * f, dy[i] * f, dz[i] * f);
                     acc += momentum_pair_term_sym(mass[b], &s_aw, &s_b, pi, &g);
+                    let hg = hourglass_of_type[ta as usize] + hourglass_of_type[kind[b] as usize];
+                    if hg > 0.0 && !aux_b.wall {
+                        // docs/theory.md, "Hourglass control".
+                        let nu = hourglass_viscosity(
+                            hourglass_of_type[ta as usize],
+                            hourglass_of_type[kind[b] as usize],
+                            h,
+                            aux_a.c,
+                            aux_b.c,
+                        );
+                        let r_ab = Vector3::new(dx[i], dy[i], dz[i]);
+                        let e = residual_velocity(&v_ab, &vgrad[a], &vgrad[b], &r_ab);
+                        acc += hourglass_pair_term(mass[b], nu, rho_a, rho[b], f, r2[i], h, &e);
+                    }
                 }
                 *out += acc * mass[a];
             });
@@ -1188,6 +1223,13 @@ impl Pair for SphGranular {
         self.shear_of_type = std::iter::once(None)
             .chain(self.types.iter().map(|t| t.as_ref().and_then(|m| m.shear)))
             .collect();
+        self.hourglass_of_type = std::iter::once(0.0)
+            .chain(
+                self.types
+                    .iter()
+                    .map(|t| t.as_ref().map_or(0.0, |m| m.hourglass)),
+            )
+            .collect();
         self.alpha_of_type = std::iter::once(0.0)
             .chain(
                 self.types
@@ -1237,6 +1279,9 @@ impl Pair for SphGranular {
         match k {
             0 => Fields::RHO_SUM,
             1 => Fields::RHO,
+            2 if self.hourglass_of_type.iter().any(|&a| a > 0.0) => {
+                Fields::STRESS | Fields::PRESSURE | Fields::VGRAD
+            }
             2 => Fields::STRESS | Fields::PRESSURE,
             _ => Fields::NONE,
         }
