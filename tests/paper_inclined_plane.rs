@@ -126,19 +126,51 @@ fn ex1_12_deg_creeps_steadily_at_a_rate_set_by_the_time_step() {
 }
 
 /// The paper's statement as the brief gives it: after 2 s at 12 deg the mean
-/// velocity is below 1e-5 m/s. It fails with the explicit scheme (measured
-/// 7.5e-2 m/s at the paper's size; see the test above for why); kept,
-/// ignored, to document the gap. Full paper size: 10 x 5 x 15 on 5 layers.
-/// With `stress_law elastoplastic` the same layer gives 6.2e-5 m/s (rms
-/// speed 3.1e-3: elastic vibration), still above 1e-5 (docs/theory.md,
-/// "Rigid regime").
+/// velocity is below 1e-5 m/s, at the paper's size (10 x 5 x 15 on 5
+/// layers, 750 + 250 particles). The paper's law (`viscous`) creeps at
+/// 7.5e-2 m/s here (test above); the opt-in pair `stress_law elastoplastic
+/// hourglass 0.03` (docs/theory.md, "Rigid regime" and "Hourglass
+/// control") holds: the start-up transient (gravity tilted at t = 0 on an
+/// unloaded lattice; mean 1.4e-2 m/s at 0.1 s) decays, measured mean v_x
+/// 8.1e-5 (1 s), 3.5e-6 (1.4 s), 2.2e-6 m/s (2 s), rms speed 1.7e-4 m/s.
+/// Without the hourglass control the odd-even layer mode keeps the layer
+/// moving (6.2e-5 m/s at 2 s, layers alternating +0.07/-0.04 m/s during
+/// the first second). Bound: the acceptance's 1e-5.
 #[test]
-#[ignore = "fails: the explicit run creeps at ~7e-2 m/s at 12 deg (chatter), not < 1e-5"]
 fn ex1_12_deg_paper_no_flow() {
-    let (mut sim, cap) = run_script(SCRIPT, &[("theta", "12"), ("nsteps", "0")], 2);
+    let (mut sim, cap) = run_script(
+        SCRIPT,
+        &[("theta", "12"), ("nsteps", "0"), ELASTOPLASTIC, HOURGLASS],
+        2,
+    );
     let v = mean_vx_at(&mut sim, &cap, 2.0);
-    eprintln!("12 deg, paper size: mean vx after 2 s = {v:.4e} m/s");
+    eprintln!("12 deg, paper size, elastoplastic + hourglass: mean vx after 2 s = {v:.4e} m/s");
     assert!(v.abs() < 1e-5, "mean vx {v} m/s");
+}
+
+/// 15 deg, a hair below atan(mu_s) = 15.0027 deg (load 99.98 % of the
+/// yield value), at the paper's size with `stress_law elastoplastic
+/// hourglass 0.03`. The paper reports no flow; the continuum model with
+/// eps = 0.01 h^2 creeps at |D| = 3.35e-3 1/s, a mean of 2.5e-4 m/s over
+/// the layer (docs/theory.md, "Creep"); talus flows faster: measured mean
+/// v_x 2.2e-2 m/s at 2 s (2.2e-2 to 2.7e-2 over 1.6-2 s), 90 times the
+/// continuum creep and 12 times below the 18 deg flow (0.257 m/s at 2 s):
+/// at 99.98 % of the yield value the start-up transient and the discrete
+/// stress noise make the particles yield, and Eq. 2 then takes over. The
+/// test records that: above 10 times the continuum creep, below 0.2 of
+/// the 18 deg value.
+#[test]
+fn ex1_15_deg_paper_flows_slowly_against_the_eps_creep() {
+    let (mut sim, cap) = run_script(
+        SCRIPT,
+        &[("theta", "15"), ("nsteps", "0"), ELASTOPLASTIC, HOURGLASS],
+        2,
+    );
+    let v = mean_vx_at(&mut sim, &cap, 2.0);
+    let creep = steady_rate(15.0).unwrap() * 0.15 / 2.0;
+    eprintln!("15 deg, paper size: mean vx after 2 s = {v:.4e} m/s; continuum eps creep (mean) {creep:.3e}");
+    assert!((2.4e-4..2.6e-4).contains(&creep), "creep {creep}");
+    assert!(v > 10.0 * creep && v < 0.2 * 0.257, "mean vx {v} m/s");
 }
 
 /// At 21 deg (between atan(mu_s) = 15 and atan(mu_p) = 29.1 deg) the layer
@@ -204,9 +236,18 @@ fn ex1_33_deg_keeps_accelerating() {
 
 /// `stress_law elastoplastic` (docs/theory.md, "Rigid regime"): the layer
 /// stays at rest below the yield angle, flows steadily at 21 deg and
-/// accelerates at 33 deg. Shortened as above: 6-layer-deep layers, 4 x 4
-/// cross-section, 3 wall layers.
+/// accelerates at 33 deg (the last two with the hourglass control, the
+/// combination that also holds the paper-size layer at 12 deg, above).
+/// Shortened as above: 6-layer-deep layers, 4 x 4 cross-section, 3 wall
+/// layers.
 const ELASTOPLASTIC: (&str, &str) = ("stress_law", "elastoplastic");
+
+/// The hourglass control that lets the elastoplastic layer rest
+/// (docs/theory.md, "Hourglass control"): `A = 0.03`, nu = A h c = 3.5e-3
+/// m^2/s for Ex. 1. Measured window at 12 deg, paper size, mean v_x at 2 s:
+/// A = 0.015 1.1e-3 m/s (the layer re-excites itself), 0.025 3.6e-6, 0.03
+/// 2.2e-6, 0.04 4.0e-6, 0.1 1.2e-4 (overdamped, slow).
+const HOURGLASS: (&str, &str) = ("hourglass", "0.03");
 
 /// 12 deg: after the start-up transient (gravity tilted at t = 0 on a
 /// layer with no shear stress yet; the mean peaks at ~0.1 m/s before 1 s)
@@ -228,13 +269,15 @@ fn ex1_elastoplastic_12_deg_stops() {
 }
 
 /// 21 deg: steady flow at the continuum value, as with the viscous law
-/// (where a particle flows, the law is Eq. 2 itself). Measured 0.2889
-/// (1 s), 0.3125 (2 s), 0.3139 m/s (3 s); the viscous law gives 0.306
-/// m/s at 2 s and 0.313 at 3 s, the continuum 0.301. Tolerances as for the viscous
-/// law (5 % over the last second, 15 % against the continuum).
+/// (where a particle flows, the law is Eq. 2 itself; the hourglass control
+/// is zero for a linear velocity profile). Measured with `hourglass 0.03`:
+/// 0.2714 (1 s), 0.2991 (2 s), 0.3037 m/s (3 s); without it 0.2889, 0.3125,
+/// 0.3139; the viscous law 0.306 m/s at 2 s and 0.313 at 3 s, the continuum
+/// 0.301. Tolerances as for the viscous law (5 % over the last second, 15 %
+/// against the continuum).
 #[test]
 fn ex1_elastoplastic_21_deg_flows_steadily() {
-    let (mut sim, cap) = layer(21.0, 6, &[ELASTOPLASTIC]);
+    let (mut sim, cap) = layer(21.0, 6, &[ELASTOPLASTIC, HOURGLASS]);
     let v: Vec<f64> = [1.0, 2.0, 3.0]
         .iter()
         .map(|&t| mean_vx_at(&mut sim, &cap, t))
@@ -250,11 +293,12 @@ fn ex1_elastoplastic_21_deg_flows_steadily() {
 }
 
 /// 33 deg: no steady state, as with the viscous law. Measured mean v_x
-/// 0.940, 1.568, 2.143 m/s at 0.5, 1.0, 1.5 s: 1.26 and 1.15 m/s^2
-/// (viscous: 1.23, 1.21), above the rate-independent limit 0.76.
+/// with `hourglass 0.03` 0.930, 1.555, 2.142 m/s at 0.5, 1.0, 1.5 s: 1.25
+/// and 1.18 m/s^2 (without it 1.26, 1.15; viscous 1.23, 1.21), above the
+/// rate-independent limit 0.76.
 #[test]
 fn ex1_elastoplastic_33_deg_keeps_accelerating() {
-    let (mut sim, cap) = layer(33.0, 6, &[ELASTOPLASTIC]);
+    let (mut sim, cap) = layer(33.0, 6, &[ELASTOPLASTIC, HOURGLASS]);
     let v: Vec<f64> = [0.5, 1.0, 1.5]
         .iter()
         .map(|&t| mean_vx_at(&mut sim, &cap, t))

@@ -16,4 +16,3 @@ pub mod sph;
 pub mod sph_granular;
 pub mod sph_stationary;
 pub mod sph_wall;
-pub mod viscous;

@@ -2,7 +2,7 @@
 
 use super::{
     ave_chunk, ave_time, balance, dt_reset, dt_sph, enforce2d, gravity, halt, r#move, setforce,
-    sph, sph_granular, sph_stationary, sph_wall, viscous,
+    sph, sph_granular, sph_stationary, sph_wall,
 };
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
@@ -60,7 +60,6 @@ pub const FIX_STYLES: &[FixStyleEntry] = &[
     sph_granular::ENTRY,
     sph_stationary::ENTRY,
     sph_wall::ENTRY,
-    viscous::ENTRY,
 ];
 
 /// The style called `name`.
