@@ -316,7 +316,14 @@ impl SphGranular {
                 "chi_max" => c.chi_max = Some(number(v, "a number >= 1")?),
                 "shear" => c.shear = Some(number(v, "a shear modulus in pressure units")?),
                 "rigid_steps" => c.rigid_steps = Some(number(v, "a number of steps > 0")?),
-                "hourglass" => c.hourglass = Some(number(v, "a hourglass coefficient >= 0")?),
+                "hourglass" => {
+                    let a = number(v, "a hourglass coefficient >= 0")?;
+                    hourglass_coefficient(a).map_err(|e| {
+                        ArgError::new(v, e.to_string())
+                            .expected("a hourglass coefficient >= 0, e.g. 0.03 (0: off)")
+                    })?;
+                    c.hourglass = Some(a);
+                }
                 "stress_law" => {
                     c.elastoplastic = Some(keyword_choice(
                         args,
