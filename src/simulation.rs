@@ -1,6 +1,7 @@
 //! The simulation: owns all state, reads scripts and dispatches each command
 //! to its handler in `crate::commands`.
 
+use crate::commands::region_motion::RegionMotion;
 use crate::commands::restart::RestartSettings;
 use crate::commands::{self, args::Args};
 use crate::input::diagnostics::{ChainFrame, Diagnostic, Result};
@@ -14,6 +15,7 @@ use crate::input::{evaluate, suggest};
 use crate::output::console::Console;
 use crate::run::Engine;
 use crate::system::System;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -57,6 +59,9 @@ pub struct Simulation {
     pub rngs: FormulaRngs,
     /// `restart` settings and what restart files store besides the system.
     pub restart: RestartSettings,
+    /// The variables of dynamic regions (`region ... move/rotate`), by
+    /// region ID, evaluated before every step of a run.
+    pub region_motions: BTreeMap<String, RegionMotion>,
 }
 
 impl Simulation {
@@ -76,6 +81,7 @@ impl Simulation {
             execute_depth: 0,
             rngs: FormulaRngs::new(0),
             restart: RestartSettings::default(),
+            region_motions: BTreeMap::new(),
         };
         sim.engine.comm = crate::comm::world_comm([None; 3]);
         sim

@@ -56,7 +56,7 @@ fix             g grain gravity 9.81 vector 0 -1 0
 fix             i grain sph/granular
 fix             dt all dt/sph
 fix             e all enforce2d
-fix             m wall move wiggle 0.0005 0 0 0.04 region surface
+fix             m wall move wiggle 0.0005 0 0 0.04 units box region surface
 variable        t equal time
 fix             av all ave/time 10 2 100 v_t ave running
 thermo          100

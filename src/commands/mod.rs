@@ -15,6 +15,7 @@ pub mod parallel;
 pub mod park;
 pub mod read_data;
 pub mod region;
+pub mod region_motion;
 pub mod registry;
 pub mod restart;
 pub mod run_setup;

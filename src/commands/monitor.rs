@@ -23,7 +23,7 @@ use crate::run::monitor::{
     Source, StepEnd, Stop,
 };
 use crate::run::thermo::{self, ThermoState};
-use crate::run::{ComputeInfo, Engine, RunError, RunOptions, RunSummary};
+use crate::run::{ComputeInfo, Engine, Fix, RunError, RunOptions, RunSummary};
 use crate::simulation::Simulation;
 use crate::system::System;
 use std::time::Instant;
@@ -338,40 +338,61 @@ impl SimMonitor<'_> {
         RunError::Output(message)
     }
 
-    /// Every fix that evaluates, in order.
-    fn evaluate_fixes(&mut self, setup: bool) -> Result<Option<Stop>, RunError> {
-        let mut stop = None;
+    /// Calls `act` on every fix for which `wanted` holds, in order, each
+    /// taken out of the fix list while it runs (so that it can read the
+    /// others through the evaluator); stops at the first error, which
+    /// names the fix unless `named` says the message stands alone.
+    fn each_evaluating_fix<T>(
+        &mut self,
+        wanted: impl Fn(&dyn Fix) -> bool,
+        mut act: impl FnMut(&mut dyn Fix, &mut SimEvaluator) -> Result<T, String>,
+        named: impl Fn(&str) -> bool,
+    ) -> Result<Vec<T>, RunError> {
+        let mut out = Vec::new();
         let mut k = 0;
         while k < self.sim.engine.fixes.len() {
-            if !self.sim.engine.fixes[k].evaluates() {
+            if !wanted(self.sim.engine.fixes[k].as_ref()) {
                 k += 1;
                 continue;
             }
             let mut fix = self.sim.engine.fixes.remove(k);
             let (r, nested) = {
                 let mut ev = SimEvaluator::new(self.sim).with_clock(self.started);
-                let r = fix.evaluate(&mut ev, setup);
+                let r = act(fix.as_mut(), &mut ev);
                 (r, ev.error.take())
             };
             let name = format!("fix {} ({})", fix.id(), fix.style());
             self.sim.engine.fixes.insert(k, fix);
             match r {
-                Ok(Some(s)) => {
-                    stop.get_or_insert(s);
-                }
-                Ok(None) => {}
-                Err(m) => {
-                    let m = if m.starts_with("Fix halt") {
-                        m
-                    } else {
-                        format!("{name}: {m}")
-                    };
-                    return Err(self.fail(m, nested));
-                }
+                Ok(v) => out.push(v),
+                Err(m) if named(&m) => return Err(self.fail(format!("{name}: {m}"), nested)),
+                Err(m) => return Err(self.fail(m, nested)),
             }
             k += 1;
         }
-        Ok(stop)
+        Ok(out)
+    }
+
+    /// Every fix that evaluates, in order; the first stop request wins.
+    fn evaluate_fixes(&mut self, setup: bool) -> Result<Option<Stop>, RunError> {
+        let stops = self.each_evaluating_fix(
+            |f| f.evaluates(),
+            |f, ev| f.evaluate(ev, setup),
+            |m| !m.starts_with("Fix halt"),
+        )?;
+        Ok(stops.into_iter().flatten().next())
+    }
+
+    /// Dynamic regions to where their variables put them, then (when
+    /// `fixes`) every fix that prepares, in order.
+    fn prepare(&mut self, fixes: bool) -> Result<(), RunError> {
+        if let Err(e) = super::region_motion::update_regions(self.sim) {
+            return Err(self.fail(format!("region motion: {}", e.message), Some(e)));
+        }
+        if fixes {
+            self.each_evaluating_fix(|f| f.prepares(), |f, ev| f.prepare(ev), |_| true)?;
+        }
+        Ok(())
     }
 
     /// The dumps due at the current step (`setup`: at the set-up of a
@@ -439,6 +460,30 @@ impl RunMonitor for SimMonitor<'_> {
             m.state.start_clock();
             m.started = m.state.started;
             Ok(())
+        })
+    }
+
+    fn before_step(
+        &mut self,
+        engine: &mut Engine,
+        system: &mut System,
+        setup: bool,
+    ) -> Result<(), RunError> {
+        let prepares = !setup && engine.fixes.iter().any(|f| f.prepares());
+        if !prepares && self.sim.region_motions.is_empty() {
+            return Ok(());
+        }
+        self.inside(engine, system, |m| {
+            // LAMMPS advances the step counter first: during step n + 1
+            // variables see step n + 1 and the time at its end.
+            let clock = (m.sim.system.step, m.sim.system.time);
+            if !setup {
+                m.sim.system.step += 1;
+                m.sim.system.time += m.sim.system.dt;
+            }
+            let r = m.prepare(prepares);
+            (m.sim.system.step, m.sim.system.time) = clock;
+            r
         })
     }
 

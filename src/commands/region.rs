@@ -9,15 +9,16 @@
 
 use super::args::Args;
 use super::atom_util::{lattice_units, unknown_keyword};
+use super::region_motion::{RegionMotion, Rotation};
 use super::CommandEntry;
 use crate::input::diagnostics::Result;
-use crate::input::evaluate;
+use crate::input::source::Location;
 use crate::input::suggest::did_you_mean;
 use crate::input::variables::{valid_name, Variable};
 use crate::simulation::Simulation;
 use crate::system::region::{
-    Axis, Block, Compound, CompoundKind, Cone, Cylinder, Motion, Plane, Prism, Region, Shape,
-    ShapeRegion, Side, Sphere,
+    Axis, Block, Compound, CompoundKind, Cone, Cylinder, Plane, Prism, Region, Shape, ShapeRegion,
+    Side, Sphere,
 };
 use nalgebra::Vector3;
 
@@ -389,6 +390,12 @@ fn build(sim: &Simulation, args: &Args, style: &str, o: &Options) -> Result<Box<
             for k in 0..n {
                 let i = 3 + k;
                 let id = args.str(i, "a region ID")?;
+                if sim.region_motions.contains_key(id) {
+                    return Err(args
+                        .error_at(i, format!("region '{id}' moves with variables"))
+                        .expected(format!("{n} IDs of static regions"))
+                        .hint("talus's union and intersect copy their members when defined, so a dynamic member would stay where it is now; move the atoms' wall with fix move instead"));
+                }
                 match sim.system.regions.get(id) {
                     Some(m) => members.push(m.clone()),
                     None => {
@@ -414,8 +421,13 @@ fn build(sim: &Simulation, args: &Args, style: &str, o: &Options) -> Result<Box<
     }
 }
 
-/// The current value of the variable of a `move`/`rotate` keyword.
-fn motion_value(sim: &mut Simulation, args: &Args, var: &(String, usize)) -> Result<f64> {
+/// Checks that the variable of a `move`/`rotate` keyword is defined and
+/// equal-style, and records where it was named.
+fn motion_variable(
+    sim: &Simulation,
+    args: &Args,
+    var: &(String, usize),
+) -> Result<(String, Location)> {
     let (name, i) = var;
     match sim.vars.get(name) {
         None => {
@@ -427,8 +439,8 @@ fn motion_value(sim: &mut Simulation, args: &Args, var: &(String, usize)) -> Res
             }
             Err(e)
         }
-        Some(Variable::Equal(_) | Variable::Internal(_)) => {
-            evaluate::variable_number(sim, name, args.location(*i))
+        Some(Variable::Equal(_) | Variable::Internal(_) | Variable::Format { .. }) => {
+            Ok((name.clone(), args.location(*i)))
         }
         Some(v) => Err(args
             .error_at(*i, format!("variable '{name}' is {}-style", v.style()))
@@ -442,6 +454,7 @@ fn region(sim: &mut Simulation, args: &Args) -> Result<()> {
     let style = STYLES[args.choice(1, "region style", STYLES)?];
     if style == "delete" {
         args.count(2, 2)?;
+        sim.region_motions.remove(&id);
         if sim.system.regions.remove(&id).is_none() {
             let mut e = args
                 .error_at(0, format!("region '{id}' does not exist"))
@@ -487,26 +500,30 @@ fn region(sim: &mut Simulation, args: &Args) -> Result<()> {
     }
     let o = options(args, first_keyword, style)?;
     let mut region = build(sim, args, style, &o)?;
-    if o.moves.iter().any(Option::is_some) || o.rotate.is_some() {
-        let mut displacement = Vector3::zeros();
-        for d in 0..3 {
-            if let Some(var) = &o.moves[d] {
-                displacement[d] = motion_value(sim, args, var)?;
-            }
+    let mut spec = RegionMotion::default();
+    for d in 0..3 {
+        if let Some(var) = &o.moves[d] {
+            spec.moves[d] = Some(motion_variable(sim, args, var)?);
         }
-        let mut motion = Motion::new(displacement);
-        if let Some((var, p, axis, at)) = &o.rotate {
-            let angle = motion_value(sim, args, var)?;
-            let scale = if o.lattice {
-                sim.system.lattice.spacings()
-            } else {
-                Vector3::repeat(1.0)
-            };
-            motion = motion
-                .with_rotation(angle, p.component_mul(&scale), *axis)
-                .map_err(|m| args.error_at(*at, m))?;
-        }
-        region.set_motion(motion);
+    }
+    if let Some((var, p, axis, _)) = &o.rotate {
+        let (variable, at) = motion_variable(sim, args, var)?;
+        let scale = if o.lattice {
+            sim.system.lattice.spacings()
+        } else {
+            Vector3::repeat(1.0)
+        };
+        spec.rotation = Some(Rotation {
+            variable,
+            at,
+            point: p.component_mul(&scale),
+            axis: *axis,
+        });
+    }
+    let dynamic = spec.moves.iter().any(Option::is_some) || spec.rotation.is_some();
+    if dynamic {
+        region.set_motion(spec.evaluate(sim)?);
+        sim.region_motions.insert(id.clone(), spec);
     }
     sim.system.regions.insert(id, region);
     Ok(())

@@ -309,6 +309,7 @@ impl Engine {
     ) -> Result<RunSummary, RunError> {
         self.run_bounds = opts.bounds;
         let fresh = !(opts.skip_setup && self.setup_valid);
+        monitor.before_step(self, system, true)?;
         if fresh {
             self.setup(system)?;
         }
@@ -319,6 +320,9 @@ impl Engine {
         let mut taken = 0;
         let mut stopped = None;
         while taken < opts.steps {
+            // Variables are evaluated alike on every rank: an error here
+            // is every rank's, and needs no abort.
+            monitor.before_step(self, system, false)?;
             if let Err(e) = self.step(system) {
                 self.setup_valid = false;
                 if self.comm.size() > 1 {

@@ -147,6 +147,20 @@ pub trait Fix: Send + Sync {
         Ok(None)
     }
 
+    /// Whether the run monitor calls [`Fix::prepare`] before each step:
+    /// fixes whose motion comes from variables (`fix move variable`).
+    fn prepares(&self) -> bool {
+        false
+    }
+
+    /// Work before a step that needs values only the simulation can
+    /// evaluate, with the clock already at the step's end (step number and
+    /// time as LAMMPS's variables see them during the step, whose counter
+    /// is advanced first). Called before every step, fixes in order.
+    fn prepare(&mut self, _ev: &mut dyn Evaluator) -> Result<(), String> {
+        Ok(())
+    }
+
     /// A global value for formulas, thermo and other fixes: `f_ID` (no
     /// index), `f_ID[i]`, `f_ID[i][j]` (from 1).
     fn global_value(&self, _index: Option<usize>, _index2: Option<usize>) -> Result<f64, String> {

@@ -192,6 +192,18 @@ pub trait RunMonitor: Send {
         fresh: bool,
     ) -> Result<(), RunError>;
 
+    /// Before the set-up (`setup` true) and before each step: the monitor
+    /// evaluates what the step needs from variables (dynamic regions, fixes
+    /// that prepare). The default does nothing.
+    fn before_step(
+        &mut self,
+        _engine: &mut Engine,
+        _system: &mut System,
+        _setup: bool,
+    ) -> Result<(), RunError> {
+        Ok(())
+    }
+
     /// After each step; `Some` stops the run after this step.
     fn end_of_step(
         &mut self,

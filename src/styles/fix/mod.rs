@@ -10,6 +10,7 @@ pub mod enforce2d;
 pub mod gravity;
 pub mod halt;
 pub mod r#move;
+pub mod move_pattern;
 pub mod registry;
 pub mod setforce;
 pub mod sph;

@@ -1,137 +1,192 @@
-//! `fix ID GROUP move STYLE ARGS [region REGION] [start T]`: prescribed
-//! motion of the group's atoms (LAMMPS `fix move`), and optionally of a
-//! region, so that a wall (its particles and its `fix sph/wall` surface)
-//! moves as one; e.g. the gate of the paper's Example 3, lifted at 2 m/s:
-//! `fix lift gate move linear 0 0 2 region gate`.
+//! `fix ID GROUP move STYLE ARGS [units box|lattice] [region REGION]
+//! [start T]`: prescribed motion of the group's atoms (LAMMPS `fix move`),
+//! and optionally of a region, so that a wall (its particles and its
+//! `fix sph/wall` surface) moves as one; e.g. the gate of the paper's
+//! Example 3, lifted at 2 m/s: `fix lift gate move linear 0 0 2 units box
+//! region gate`.
 //!
-//! - `linear VX VY VZ`: displacement `v (t - t0)`, velocity `v`;
-//! - `wiggle AX AY AZ PERIOD`: displacement `A sin(w (t - t0))`, velocity
-//!   `A w cos(w (t - t0))`, `w = 2 pi / PERIOD`.
-//!
-//! `t0` is the time given by `start` (default: the time when the fix is
-//! defined); before it the prescribed components stay at rest. A `NULL`
-//! component is not prescribed: it is integrated by velocity Verlet with
-//! the atom's force, as LAMMPS does. Positions follow from the positions
-//! the atoms had when the fix was defined (unwrapped with their image
-//! flags), so no error accumulates. The atoms and velocities are set in
-//! `post_integrate`, for the end-of-step time `t + dt`; atoms moved by this
-//! fix should not also be in the group of an integrator fix.
+//! The styles (`linear`, `wiggle`, `rotate`, `variable`) are in
+//! [`super::move_pattern`]. `t0` is the time given by `start` (a talus
+//! keyword; default: the time when the fix is defined); before it the
+//! prescribed components stay at rest. A component that is not prescribed
+//! is integrated by velocity Verlet with the atom's force, as LAMMPS does.
+//! Positions follow from the positions the atoms had when the fix was
+//! defined (unwrapped with their image flags), so no error accumulates.
+//! The atoms and velocities are set in `post_integrate`, for the
+//! end-of-step time `t + dt`; the variables of `variable` are evaluated
+//! before the step with that clock (LAMMPS's). Atoms moved by this fix
+//! should not also be in the group of an integrator fix.
 
+use super::move_pattern::{Pattern, StepValues, VarRef, VarValue};
 use super::registry::{FixArgs, FixStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
+use crate::run::monitor::{Evaluator, Quantity};
 use crate::run::{Fix, FixContext, FixState, Hooks, RunError};
 use crate::system::atoms::Atoms;
+use crate::system::region::Motion;
 use crate::system::System;
-use nalgebra::Vector3;
+use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// The registry entry.
 pub const ENTRY: FixStyleEntry = FixStyleEntry {
     name: "move",
-    usage: "fix ID GROUP move linear VX VY VZ | wiggle AX AY AZ PERIOD [region REGION] [start T]",
+    usage: "fix ID GROUP move linear VX VY VZ | wiggle AX AY AZ PERIOD | rotate PX PY PZ RX RY RZ PERIOD | variable V_DX V_DY V_DZ V_VX V_VY V_VZ [units box|lattice] [region REGION] [start T]",
     summary: "prescribed motion of atoms (and of a region), NULL components integrated",
     create,
 };
 
-/// The motion pattern.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Pattern {
-    /// Constant velocity (`None`: not prescribed).
-    Linear([Option<f64>; 3]),
-    /// Sinusoidal displacement of amplitude `amplitude` and period `period`.
-    Wiggle {
-        /// Amplitudes (`None`: not prescribed).
-        amplitude: [Option<f64>; 3],
-        /// Period.
-        period: f64,
-    },
-}
-
-impl Pattern {
-    fn prescribed(&self) -> [bool; 3] {
-        let c = match self {
-            Pattern::Linear(c) => c,
-            Pattern::Wiggle { amplitude, .. } => amplitude,
-        };
-        [c[0].is_some(), c[1].is_some(), c[2].is_some()]
-    }
-
-    /// Displacement and velocity at time `s` after the start (zero before);
-    /// non-prescribed components are zero.
-    pub fn at(&self, s: f64) -> (Vector3<f64>, Vector3<f64>) {
-        if s <= 0.0 {
-            return (Vector3::zeros(), Vector3::zeros());
-        }
-        match self {
-            Pattern::Linear(v) => {
-                let v = Vector3::from_fn(|d, _| v[d].unwrap_or(0.0));
-                (v * s, v)
-            }
-            Pattern::Wiggle { amplitude, period } => {
-                let w = 2.0 * std::f64::consts::PI / period;
-                let a = Vector3::from_fn(|d, _| amplitude[d].unwrap_or(0.0));
-                (a * (w * s).sin(), a * (w * (w * s).cos()))
-            }
-        }
+/// Number of style arguments after the style word.
+fn style_args(style: &str) -> usize {
+    match style {
+        "linear" => 3,
+        "wiggle" => 4,
+        "rotate" => 7,
+        _ => 6,
     }
 }
 
 fn create(fa: &FixArgs) -> Result<Box<dyn Fix>> {
     let a = fa.args;
     a.count(FIRST + 4, usize::MAX)?;
-    let style = a.choice(FIRST, "move style", &["linear", "wiggle"])?;
-    let comp = |i: usize, what: &str| -> Result<Option<f64>> {
-        if a.str(i, what)? == "NULL" {
-            Ok(None)
-        } else {
-            a.f64(i, &format!("{what} (a number or NULL)")).map(Some)
-        }
-    };
-    let (pattern, mut i) = if style == 0 {
-        (
-            Pattern::Linear([
-                comp(FIRST + 1, "VX")?,
-                comp(FIRST + 2, "VY")?,
-                comp(FIRST + 3, "VZ")?,
-            ]),
-            FIRST + 4,
-        )
-    } else {
-        let amplitude = [
-            comp(FIRST + 1, "AX")?,
-            comp(FIRST + 2, "AY")?,
-            comp(FIRST + 3, "AZ")?,
-        ];
-        let period = a.f64(FIRST + 4, "the period")?;
-        if period <= 0.0 {
-            return Err(a.error_at(FIRST + 4, "the period must be > 0"));
-        }
-        (Pattern::Wiggle { amplitude, period }, FIRST + 5)
-    };
+    let styles = ["linear", "wiggle", "rotate", "variable"];
+    let style = styles[a.choice(FIRST, "move style", &styles)?];
+    let first_keyword = FIRST + 1 + style_args(style);
+    // Keywords first: `units` scales the style's distances.
+    let mut lattice = true;
     let mut region = None;
-    let mut start = fa.system.time;
+    let mut start = None;
+    let mut i = first_keyword;
     while i < a.len() {
-        match a.choice(i, "move keyword", &["region", "start"])? {
-            0 => {
+        match a.choice(i, "move keyword", &["units", "region", "start"])? {
+            0 => lattice = a.choice(i + 1, "units", &["box", "lattice"])? == 1,
+            1 => {
                 let id = a.str(i + 1, "a region ID")?;
                 if !fa.system.regions.contains_key(id) {
                     return Err(a.error_at(i + 1, format!("region '{id}' does not exist")));
                 }
                 region = Some(id.to_string());
             }
-            _ => start = a.f64(i + 1, "the start time")?,
+            _ => start = Some((a.f64(i + 1, "the start time")?, i)),
         }
         i += 2;
     }
-    Ok(Box::new(Move::new(
-        &fa.id,
-        fa.groupbit,
-        pattern,
-        region,
-        start,
-        fa.system,
-    )))
+    // LAMMPS: distances in lattice spacings unless `units box`; ignored by
+    // `variable`.
+    let scale = if lattice {
+        fa.system.lattice.spacings()
+    } else {
+        Vector3::repeat(1.0)
+    };
+    let comp = |i: usize, what: &str, d: usize| -> Result<Option<f64>> {
+        if a.str(i, what)? == "NULL" {
+            Ok(None)
+        } else {
+            Ok(Some(
+                a.f64(i, &format!("{what} (a number or NULL)"))? * scale[d],
+            ))
+        }
+    };
+    let c = FIRST + 1;
+    let pattern = match style {
+        "linear" => Pattern::Linear([
+            comp(c, "VX", 0)?,
+            comp(c + 1, "VY", 1)?,
+            comp(c + 2, "VZ", 2)?,
+        ]),
+        "wiggle" => Pattern::Wiggle {
+            amplitude: [
+                comp(c, "AX", 0)?,
+                comp(c + 1, "AY", 1)?,
+                comp(c + 2, "AZ", 2)?,
+            ],
+            period: period(a, c + 3)?,
+        },
+        "rotate" => {
+            let mut point = Vector3::zeros();
+            let mut axis = Vector3::zeros();
+            for d in 0..3 {
+                point[d] = a.f64(c + d, "a coordinate of the point P")? * scale[d];
+                axis[d] = a.f64(c + 3 + d, "a component of the axis R")?;
+            }
+            let axis = Unit::try_new(axis, 0.0).ok_or_else(|| {
+                a.error_at(c + 3, "the rotation axis must not be zero")
+                    .expected("RX RY RZ, not all 0")
+            })?;
+            Pattern::Rotate {
+                point,
+                axis,
+                period: period(a, c + 6)?,
+            }
+        }
+        _ => {
+            if let Some((_, at)) = start {
+                return Err(a
+                    .error_at(at, "the start keyword does not apply to the variable style")
+                    .hint("the variables give the motion as a function of time; write the delay into them"));
+            }
+            let var = |k: usize| variable_ref(fa, c + k, region.is_some() && k < 3);
+            Pattern::Variable {
+                displacement: [var(0)?, var(1)?, var(2)?],
+                velocity: [var(3)?, var(4)?, var(5)?],
+            }
+        }
+    };
+    let start = start.map_or(fa.system.time, |(t, _)| t);
+    let fix = Move::new(&fa.id, fa.groupbit, pattern, region, start, fa.system);
+    if let (Some(r), Pattern::Rotate { .. }) = (&fix.region, &fix.pattern) {
+        if fa.system.regions[r].motion().rotates() {
+            return Err(a
+                .error_at(first_keyword, format!("region '{r}' is rotated already"))
+                .hint("fix move rotate turns a region that is at most displaced"));
+        }
+    }
+    Ok(Box::new(fix))
+}
+
+fn period(a: &crate::commands::args::Args, i: usize) -> Result<f64> {
+    let p = a.f64(i, "the period")?;
+    if p <= 0.0 {
+        return Err(a.error_at(i, "the period must be > 0"));
+    }
+    Ok(p)
+}
+
+/// A `v_NAME` (or `NULL`) of `fix move variable`: equal- or atom-style
+/// (equal-style only when it moves a region: `equal_only`).
+fn variable_ref(fa: &FixArgs, i: usize, equal_only: bool) -> Result<Option<VarRef>> {
+    let a = fa.args;
+    let text = a.str(i, "v_NAME or NULL")?;
+    if text == "NULL" {
+        return Ok(None);
+    }
+    let Some(name) = text.strip_prefix("v_").filter(|n| !n.is_empty()) else {
+        return Err(a
+            .error_at(i, format!("'{text}' is not a variable reference"))
+            .expected("v_NAME of an equal- or atom-style variable, or NULL")
+            .hint("e.g. variable dz equal 0.01*sin(time), then fix 1 wall move variable NULL NULL v_dz NULL NULL NULL"));
+    };
+    match fa.defined.variable(name) {
+        None => Err(a
+            .error_at(i, format!("variable '{name}' for fix move does not exist"))
+            .hint("define it with the variable command before the fix")),
+        Some("equal" | "internal") => Ok(Some(VarRef {
+            name: name.to_string(),
+            atom: false,
+        })),
+        Some("atom") if !equal_only => Ok(Some(VarRef {
+            name: name.to_string(),
+            atom: true,
+        })),
+        Some(style) => Err(a
+            .error_at(i, format!("variable '{name}' is {style}-style"))
+            .expected(if equal_only {
+                "an equal-style variable (a displacement that moves the region)"
+            } else {
+                "an equal- or atom-style variable"
+            })),
+    }
 }
 
 /// The fix.
@@ -145,6 +200,8 @@ pub struct Move {
     start: f64,
     /// Unwrapped position of each atom at zero displacement, by tag.
     origin: HashMap<i64, Vector3<f64>>,
+    /// The variables' values for the step being taken (`variable`).
+    values: StepValues,
 }
 
 impl Move {
@@ -170,15 +227,20 @@ impl Move {
             region_base,
             start,
             origin: HashMap::new(),
+            values: StepValues::default(),
         };
         m.capture(system);
         m
     }
 
     /// Records origins of group atoms that have none yet, so that they
-    /// continue from where they are at the current time.
+    /// continue from where they are at the current time (for `linear` and
+    /// `wiggle`: less the displacement already made).
     fn capture(&mut self, system: &System) {
-        let (disp, _) = self.pattern.at(system.time - self.start);
+        let (disp, _) = self
+            .pattern
+            .uniform(system.time - self.start)
+            .unwrap_or_default();
         let a = &system.atoms;
         for i in 0..a.nlocal {
             if a.mask[i] & self.groupbit != 0 {
@@ -189,6 +251,30 @@ impl Move {
                 self.origin.entry(a.tag[i]).or_insert(x - disp);
             }
         }
+    }
+
+    /// Places the region for time `s` after the start.
+    fn move_region(&self, system: &mut System, s: f64) {
+        let Some(r) = self.region.as_ref().and_then(|r| system.regions.get_mut(r)) else {
+            return;
+        };
+        if let Some((p, axis, angle)) = self.pattern.rotation(s) {
+            // Rotation about P of the region at its base place (see
+            // `Motion`: the body point y sits at R (y - P') + P' + d).
+            let base = self.region_base;
+            if let Ok(m) = Motion::new(base).with_rotation(angle, p - base, axis.into_inner()) {
+                r.set_motion(m);
+            }
+            return;
+        }
+        let disp = self.pattern.region_displacement(s, &self.values);
+        let mut at = r.motion().displacement();
+        for d in 0..3 {
+            if let Some(v) = disp[d] {
+                at[d] = self.region_base[d] + v;
+            }
+        }
+        r.set_displacement(at);
     }
 }
 
@@ -219,6 +305,37 @@ impl Fix for Move {
             }
         }
         self.capture(ctx.system);
+        Ok(())
+    }
+
+    fn prepares(&self) -> bool {
+        matches!(self.pattern, Pattern::Variable { .. })
+    }
+
+    /// The six variables of `variable`, for the step about to be taken.
+    fn prepare(&mut self, ev: &mut dyn Evaluator) -> std::result::Result<(), String> {
+        let Pattern::Variable {
+            displacement,
+            velocity,
+        } = &self.pattern
+        else {
+            return Ok(());
+        };
+        let mut value = |v: &Option<VarRef>| -> std::result::Result<Option<VarValue>, String> {
+            let Some(v) = v else { return Ok(None) };
+            let q = Quantity::variable(&v.name);
+            Ok(Some(if v.atom {
+                VarValue::Atom(ev.per_atom(&q)?)
+            } else {
+                VarValue::Equal(ev.scalar(&q)?)
+            }))
+        };
+        let mut values = StepValues::default();
+        for d in 0..3 {
+            values.displacement[d] = value(&displacement[d])?;
+            values.velocity[d] = value(&velocity[d])?;
+        }
+        self.values = values;
         Ok(())
     }
 
@@ -256,28 +373,24 @@ impl Fix for Move {
         r.finish()?;
         (self.start, self.region_base, self.origin) = (start, base, origin);
         // The region, defined again at rest, goes where the motion had put
-        // it, as the last step of the run that wrote the file did.
-        let (disp, _) = self.pattern.at(system.time - self.start);
-        if let Some(r) = self.region.as_ref().and_then(|r| system.regions.get_mut(r)) {
-            r.set_displacement(self.region_base + disp);
-        }
+        // it, as the last step of the run that wrote the file did (a
+        // `variable` region follows at the next step's evaluation).
+        self.move_region(system, system.time - self.start);
         Ok(())
     }
 
     fn post_integrate(&mut self, ctx: &mut FixContext) {
         let system = &mut *ctx.system;
         let dt = system.dt;
-        let (disp, vel) = self.pattern.at(system.time + dt - self.start);
-        let fixed = self.pattern.prescribed();
-        if let Some(r) = self.region.as_ref().and_then(|r| system.regions.get_mut(r)) {
-            r.set_displacement(self.region_base + disp);
-        }
+        let s = system.time + dt - self.start;
+        self.move_region(system, s);
+        let integrated = self.pattern.integrated();
         let (lengths, periodic) = match &system.domain {
             Some(d) => (d.lengths(), d.periodicity()),
             None => (Vector3::zeros(), [false; 3]),
         };
         let bit = self.groupbit;
-        let origin = &self.origin;
+        let (origin, pattern, values) = (&self.origin, &self.pattern, &self.values);
         let Atoms {
             nlocal,
             tag,
@@ -298,36 +411,47 @@ impl Fix for Move {
             .zip(f[..n].par_iter().zip(mass[..n].par_iter()))
             .zip(tag[..n].par_iter().zip(image[..n].par_iter()))
             .zip(mask[..n].par_iter())
-            .for_each(|(((((x, v), ve), (f, m)), (t, im)), mk)| {
+            .enumerate()
+            .for_each(|(i, (((((x, v), ve), (f, m)), (t, im)), mk))| {
                 if mk & bit == 0 {
                     return;
                 }
                 let Some(x0) = origin.get(t) else {
                     return;
                 };
+                let target = pattern.target(s, x0, i, values);
                 for d in 0..3 {
-                    if fixed[d] {
-                        let wrap = if periodic[d] {
-                            f64::from(im[d]) * lengths[d]
-                        } else {
-                            0.0
-                        };
-                        x[d] = x0[d] + disp[d] - wrap;
-                        v[d] = vel[d];
-                        ve[d] = vel[d];
-                    } else {
+                    if integrated[d] {
                         let a = f[d] / m;
                         v[d] += 0.5 * dt * a;
                         x[d] += dt * v[d];
                         ve[d] = v[d] + 0.5 * dt * a;
+                        continue;
+                    }
+                    if let Some(vel) = target.v[d] {
+                        v[d] = vel;
+                    }
+                    ve[d] = v[d];
+                    match target.x[d] {
+                        Some(xt) => {
+                            let wrap = if periodic[d] {
+                                f64::from(im[d]) * lengths[d]
+                            } else {
+                                0.0
+                            };
+                            x[d] = xt - wrap;
+                        }
+                        // `variable` with only a velocity: the position
+                        // follows it.
+                        None => x[d] += dt * v[d],
                     }
                 }
             });
     }
 
     fn final_integrate(&mut self, ctx: &mut FixContext) {
-        let fixed = self.pattern.prescribed();
-        if fixed.iter().all(|&p| p) {
+        let integrated = self.pattern.integrated();
+        if !integrated.iter().any(|&p| p) {
             return;
         }
         let half = 0.5 * ctx.system.dt;
@@ -348,33 +472,11 @@ impl Fix for Move {
             .for_each(|((v, (f, m)), mk)| {
                 if mk & bit != 0 {
                     for d in 0..3 {
-                        if !fixed[d] {
+                        if integrated[d] {
                             v[d] += half * f[d] / m;
                         }
                     }
                 }
             });
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn linear_and_wiggle_values() {
-        let p = Pattern::Linear([None, None, Some(2.0)]);
-        assert_eq!(p.at(-1.0), (Vector3::zeros(), Vector3::zeros()));
-        assert_eq!(
-            p.at(0.5),
-            (Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.0, 0.0, 2.0))
-        );
-        let w = Pattern::Wiggle {
-            amplitude: [Some(1.0), None, None],
-            period: 4.0,
-        };
-        let (d, v) = w.at(1.0);
-        // Quarter period: sin = 1, cos ~ 6e-17.
-        assert!((d.x - 1.0).abs() < 1e-15 && v.x.abs() < 1e-15);
     }
 }

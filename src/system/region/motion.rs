@@ -54,6 +54,11 @@ impl Motion {
         Ok(self)
     }
 
+    /// Whether the motion includes a rotation.
+    pub fn rotates(&self) -> bool {
+        self.rotation.is_some()
+    }
+
     /// The displacement.
     pub fn displacement(&self) -> Vector3<f64> {
         self.displacement
