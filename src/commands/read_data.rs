@@ -237,26 +237,36 @@ fn read_data(sim: &mut Simulation, args: &Args) -> Result<()> {
                 a.tag
             )));
         }
-        if (0..3).any(|k| a.x[k] < d.lo[k] || a.x[k] > d.hi[k]) {
+    }
+    // LAMMPS remaps atoms into the box along periodic dimensions, with
+    // their image flags, so that the unwrapped positions are kept; along
+    // the others an atom outside the box is an error.
+    let mut placed = Vec::with_capacity(d.atoms.len());
+    for a in &d.atoms {
+        let (mut x, mut image) = (a.x, a.image);
+        domain.wrap(&mut x, &mut image);
+        if let Some(k) = (0..3).find(|&k| x[k] < d.lo[k] || x[k] > d.hi[k]) {
             return Err(bad(format!(
-                "atom {} at ({}) is outside the box",
+                "atom {} at ({}) is outside the box along the non-periodic {}",
                 a.tag,
-                fmt_vec(&a.x)
+                fmt_vec(&a.x),
+                ["x", "y", "z"][k]
             )));
         }
+        placed.push((x, image));
     }
     sim.system.atoms.truncate_halo();
     let atoms = &mut sim.system.atoms;
-    for a in &d.atoms {
+    for (a, (x, image)) in d.atoms.iter().zip(placed) {
         atoms.push_local(NewAtom {
             tag: a.tag,
             kind: a.kind,
-            x: a.x,
+            x,
             mass: type_mass[a.kind as usize - 1].unwrap_or(1.0),
             rho: a.rho,
         });
         let i = atoms.nlocal - 1;
-        atoms.image[i] = a.image;
+        atoms.image[i] = image;
         atoms.esph[i] = a.e;
         atoms.cv[i] = a.cv;
         if let Some(v) = d.velocities.get(&a.tag) {
