@@ -1,6 +1,7 @@
 //! The simulation: owns all state, reads scripts and dispatches each command
 //! to its handler in `crate::commands`.
 
+use crate::comm::Timeout;
 use crate::commands::region_motion::RegionMotion;
 use crate::commands::restart::RestartSettings;
 use crate::commands::{self, args::Args};
@@ -64,6 +65,10 @@ pub struct Simulation {
     pub region_motions: BTreeMap<String, RegionMotion>,
 }
 
+/// How long a rank whose command failed waits for the other ranks to reach
+/// the agreement on the outcome before it reports and aborts the job.
+pub const AGREE_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
+
 impl Simulation {
     /// A fresh simulation writing to `console`.
     pub fn new(console: Console, options: Options) -> Self {
@@ -96,7 +101,9 @@ impl Simulation {
     /// it after every command, in the same order): if any rank failed, all
     /// return an error. Rank 0 returns the one to show: that of the lowest
     /// rank with a first-hand error, named by its rank unless every rank
-    /// failed alike; the other ranks return a secondary error.
+    /// failed alike; the other ranks return a secondary error. A rank that
+    /// failed alone while the others wait in a collective of the command
+    /// prints its error and aborts the job after [`AGREE_WAIT`].
     pub fn agree(&mut self, result: Result<()>) -> Result<()> {
         let (rank, size) = self.rank_size();
         if size == 1 {
@@ -107,7 +114,20 @@ impl Simulation {
             Err(e) if e.secondary => 1.0,
             Err(_) => 2.0,
         };
-        let statuses = self.engine.comm.allgather(&[status]);
+        // A rank that failed on its own waits a bounded time: the others may
+        // be inside a collective of the same command that it skipped.
+        let report = || {
+            if let Err(e) = &result {
+                let mut e = self.with_chain(e.clone());
+                e.rank = Some(rank as i32);
+                eprintln!("{e}");
+            }
+        };
+        let timeout = (status == 2.0).then_some(Timeout {
+            limit: AGREE_WAIT,
+            report: &report,
+        });
+        let statuses = self.engine.comm.agree_statuses(status, timeout);
         if statuses.iter().all(|&s| s == 0.0) {
             return result;
         }

@@ -69,6 +69,39 @@ fn a_bad_set_on_atoms_of_rank_1_only_stops_all_ranks_with_the_message() {
 }
 
 #[test]
+fn a_failure_on_rank_1_before_a_collective_of_the_same_command_does_not_hang() {
+    if mpirun().is_none() {
+        return skip("mpi_errors");
+    }
+    // Rank 1 fails on `mass -1` of its atom 160 and leaves the command;
+    // rank 0 goes on to the next keyword, whose atom-style variable counts
+    // the atoms (a sum over ranks), and waits there for rank 1. The
+    // agreement runs on a channel of its own, so rank 1 is not mistaken
+    // for a partner of that sum: after its wait it reports and aborts.
+    let out = run_with(
+        "mpi-err-collective",
+        "variable n atom count(all)
+set atom 160 mass -1 vx v_n
+print \"not reached\"\n",
+    );
+    assert!(
+        out.status.is_some(),
+        "killed after 60 s: a hang\n{}",
+        out.output
+    );
+    assert_ne!(out.status, Some(0), "{}", out.output);
+    assert!(
+        out.output
+            .contains("ERROR on rank 1: set: invalid mass value -1"),
+        "{}",
+        out.output
+    );
+    assert!(!out.output.contains("not reached"), "{}", out.output);
+    // The wait (talus::simulation::AGREE_WAIT, 5 s) plus the start-up.
+    assert!(out.seconds < 30.0, "{} s", out.seconds);
+}
+
+#[test]
 fn an_atom_leaving_a_fixed_face_on_rank_1_during_a_run_aborts_the_job() {
     if mpirun().is_none() {
         return skip("mpi_errors");

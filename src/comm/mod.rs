@@ -140,6 +140,15 @@ impl BitOrAssign for Fields {
     }
 }
 
+/// How long a rank whose command failed waits for the others to agree, and
+/// what it reports (the error, with its rank) before it aborts the job.
+pub struct Timeout<'a> {
+    /// The longest wait.
+    pub limit: std::time::Duration,
+    /// Prints the error; called once, just before the abort.
+    pub report: &'a dyn Fn(),
+}
+
 /// Reduction operators of [`Comm::allreduce`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ReduceOp {
@@ -276,6 +285,16 @@ pub trait Comm: Send + Sync {
     /// (`MPI_Abort`; a plain exit with one rank). Print the message first.
     fn abort(&self, status: i32) -> ! {
         std::process::exit(status)
+    }
+
+    /// Every rank's `status` (one number), in rank order, gathered over a
+    /// channel that no other collective uses, for the agreement on a
+    /// command's outcome. With a [`Timeout`] (a rank whose command failed):
+    /// when some rank has not joined within its time, that rank is inside
+    /// a collective of the failed command, which this rank will never
+    /// join; the timeout's report is called and the job aborted.
+    fn agree_statuses(&self, status: f64, _timeout: Option<Timeout>) -> Vec<f64> {
+        self.allgather(&[status])
     }
 
     /// Builds the halo atoms: every atom (or periodic image) within `cutoff`

@@ -16,7 +16,7 @@
 //! (a run executes on a worker of the thread pool).
 
 use super::staged::{StagedComm, Transport};
-use super::ReduceOp;
+use super::{ReduceOp, Timeout};
 use mpi::datatype::PartitionMut;
 use mpi::environment::Universe;
 use mpi::point_to_point::{Destination, Source};
@@ -31,6 +31,9 @@ const TAG: i32 = 17;
 /// The transport over MPI.
 pub struct MpiTransport {
     world: SimpleCommunicator,
+    /// A duplicate of the world for the agreement on command outcomes
+    /// (`agree_statuses`): its collectives cannot match those of commands.
+    control: SimpleCommunicator,
     cart: Option<CartesianCommunicator>,
     rank: usize,
     size: usize,
@@ -58,6 +61,7 @@ impl MpiTransport {
         let world = SimpleCommunicator::world();
         let (rank, size) = (world.rank() as usize, world.size() as usize);
         MpiTransport {
+            control: world.duplicate(),
             world,
             cart: None,
             rank,
@@ -163,6 +167,35 @@ impl Transport for MpiTransport {
 
     fn abort(&self, status: i32) -> ! {
         self.world.abort(status)
+    }
+
+    fn agree_statuses(&self, status: f64, timeout: Option<Timeout>) -> Vec<f64> {
+        let mut all = vec![0.0; self.size];
+        let Some(timeout) = timeout else {
+            self.control.all_gather_into(&status, &mut all[..]);
+            return all;
+        };
+        let started = std::time::Instant::now();
+        mpi::request::scope(|scope| {
+            let mut request = self
+                .control
+                .immediate_all_gather_into(scope, &status, &mut all[..]);
+            loop {
+                match request.test() {
+                    Ok(_) => return,
+                    Err(pending) if started.elapsed() < timeout.limit => request = pending,
+                    Err(_) => {
+                        // The others are stuck in a collective of the
+                        // command: end the job here (the request dies
+                        // with the process).
+                        (timeout.report)();
+                        self.world.abort(1)
+                    }
+                }
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        });
+        all
     }
 }
 

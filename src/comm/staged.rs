@@ -3,7 +3,7 @@
 
 use super::decomposition::{Decomposition, Dir, SwapSpec};
 use super::pack::{pack_atom, pack_fields, unpack_atom, unpack_fields, Reader};
-use super::{Comm, CommError, Fields, ReduceOp};
+use super::{Comm, CommError, Fields, ReduceOp, Timeout};
 use crate::system::atoms::Atoms;
 use crate::system::domain::{Boundary, Domain};
 use nalgebra::Vector3;
@@ -36,6 +36,13 @@ pub trait Transport: Send + Sync {
     /// Ends every rank with exit status `status`.
     fn abort(&self, status: i32) -> ! {
         std::process::exit(status)
+    }
+
+    /// Every rank's `status`, in rank order, gathered over a channel of its
+    /// own (no other collective can match it); see
+    /// [`super::Comm::agree_statuses`].
+    fn agree_statuses(&self, status: f64, _timeout: Option<Timeout>) -> Vec<f64> {
+        self.allgather(&[status])
     }
 }
 
@@ -298,6 +305,10 @@ impl<T: Transport> Comm for StagedComm<T> {
 
     fn abort(&self, status: i32) -> ! {
         self.transport.abort(status)
+    }
+
+    fn agree_statuses(&self, status: f64, timeout: Option<Timeout>) -> Vec<f64> {
+        self.transport.agree_statuses(status, timeout)
     }
 
     fn borders(
