@@ -181,8 +181,9 @@ fn tangential_rule_with_memory_holds_below_mu_b_and_slides_on_mu_b_above() {
     // 7.9e-4 m/s (bound 4.9e-3); 8 deg 3.2e-3, 1.2e-3 (bound 1.3e-2); 10 deg
     // 2.7e-3, 1.2e-3 (bound 1.6e-2). Free sliding would reach g sin(theta)
     // 0.3 s = 0.15, 0.41 and 0.51 m/s at 0.3 s. The threshold lies between
-    // 10 deg and 11 deg (tan = 0.88 and 0.97 mu_b): at 11 deg the block
-    // slides with an effective friction of 0.177 (docs/theory.md).
+    // 10 deg and 10.5 deg (tan = 0.88 and 0.93 mu_b): at 10.5 deg the block
+    // slides slowly, at 11 deg with an effective friction of 0.177
+    // (docs/theory.md, "Hourglass control").
     let omega = std::f64::consts::PI * (1e5f64 / RHO0).sqrt() / (2.0 * 6.0 * DX);
     for theta in [3.0, 8.0, 10.0] {
         let (v1, a) = slide_with(theta, STICKY_BLOCK, "wall_pair tangential", 0.3, 0.6);
