@@ -972,6 +972,7 @@ impl SphGranular {
         let alpha_of_type = &self.alpha_of_type[..];
         let shear_of_type = &self.shear_of_type[..];
         let hourglass_of_type = &self.hourglass_of_type[..];
+        let hourglass_on = hourglass_of_type.iter().any(|&a| a > 0.0);
         let ctx_dt = ctx.dt;
         let Atoms {
             nlocal,
@@ -1130,8 +1131,7 @@ impl SphGranular {
                     let f = kf[i];
                     let g = Vector3::new(dx[i] * f, dy[i] * f, dz[i] * f);
                     acc += momentum_pair_term_sym(mass[b], &s_aw, &s_b, pi, &g);
-                    let hg = hourglass_of_type[ta as usize] + hourglass_of_type[kind[b] as usize];
-                    if hg > 0.0 && !aux_b.wall {
+                    if hourglass_on && !aux_b.wall {
                         // docs/theory.md, "Hourglass control".
                         let nu = hourglass_viscosity(
                             hourglass_of_type[ta as usize],
