@@ -161,8 +161,10 @@ pub fn help_text() -> String {
          Usage: talus [-in FILE] [-var NAME VALUE ...] [-log FILE|none] [-screen FILE|none]\n\
          \x20            [-echo none|screen|log|both] [-skiprun] [-nt THREADS] [-h]\n\
          With no -in, the script is read from standard input.\n\
-         Post-processing of H5MD dumps: talus analyze deposit|profile|velocity|stop DUMP.h5 ...\n\
-         \x20 (talus analyze -h; docs/analysis.md)\n\nCommands:\n",
+         Post-processing of H5MD dumps: talus analyze deposit|profile|velocity|stress|stop DUMP.h5 ...\n\
+         \x20 (talus analyze -h; docs/analysis.md)\n\
+         Charts of CSV columns: talus plot OUT.png|OUT.svg --csv FILE --x COL --y COL ...\n\
+         \x20 (talus plot -h; docs/plot.md)\n\nCommands:\n",
         env!("CARGO_PKG_VERSION")
     );
     let mut section = |title: &str, rows: &mut dyn Iterator<Item = (&str, &str)>| {
@@ -260,8 +262,10 @@ pub fn main_with_args(args: &[String]) -> i32 {
 }
 
 fn interpret(args: &[String]) -> i32 {
-    if args.first().map(String::as_str) == Some("analyze") {
-        return crate::analyze::main(&args[1..]);
+    match args.first().map(String::as_str) {
+        Some("analyze") => return crate::analyze::main(&args[1..]),
+        Some("plot") => return crate::plot::main(&args[1..]),
+        _ => {}
     }
     let cl = match CommandLine::parse(args) {
         Ok(cl) => cl,

@@ -18,6 +18,7 @@ pub mod input;
 pub mod malloc_tuning;
 pub mod neighbor;
 pub mod output;
+pub mod plot;
 pub mod run;
 pub mod simulation;
 pub mod sph;

@@ -7,11 +7,14 @@
 
 mod plot_support;
 
+use nalgebra::Matrix3;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::Mutex;
-use talus::output::h5md::{Boundary, Frame, FrameBox, H5mdOptions, H5mdWriter};
+use talus::output::h5md::{
+    Boundary, ExtraData, ExtraField, Frame, FrameBox, H5mdOptions, H5mdWriter,
+};
 
 const DX: f64 = 0.01;
 /// Columns of the triangle: the front and the top particle are at 19.5 dx.
@@ -40,6 +43,17 @@ fn write_dump(name: &str, group: &str, frames: &[DumpFrame]) -> PathBuf {
 
 /// As [`write_dump`], with vectors of `dimension` components (2: x, y).
 fn write_dump_dim(name: &str, group: &str, frames: &[DumpFrame], dimension: usize) -> PathBuf {
+    write_dump_extras(name, group, frames, dimension, &[])
+}
+
+/// As [`write_dump_dim`], with the same extra fields in every frame.
+fn write_dump_extras(
+    name: &str,
+    group: &str,
+    frames: &[DumpFrame],
+    dimension: usize,
+    extras: &[ExtraField],
+) -> PathBuf {
     let path = dir().join(name);
     let _files = HDF5_FILES.lock().unwrap_or_else(|e| e.into_inner());
     let mut w = H5mdWriter::create(&path, group, H5mdOptions::default()).expect("writer");
@@ -66,7 +80,7 @@ fn write_dump_dim(name: &str, group: &str, frames: &[DumpFrame], dimension: usiz
             velocity: Some(v),
             force: None,
             image: None,
-            extras: &[],
+            extras,
         };
         w.append_frame(&frame).expect("frame");
     }
@@ -302,6 +316,74 @@ fn velocity_profile_of_a_linear_shear() {
 }
 
 #[test]
+fn stress_profile_of_a_hydrostatic_layer() {
+    // sigma_zz = -rho g (h - z) with rho g = 15000 Pa/m, h = 0.15 m, on a
+    // 10 x 2 x 15 lattice: each z bin holds one layer of 20 particles with
+    // the same sigma_zz, so each mean is that value to the rounding of a
+    // mean of 20 equal numbers; the other components do not enter.
+    let (rho_g, h) = (15000.0, 0.15);
+    let mut x = Vec::new();
+    for k in 0..15 {
+        for j in 0..2 {
+            for i in 0..10 {
+                x.push(Vector3::new(
+                    (i as f64 + 0.5) * DX,
+                    (j as f64 + 0.5) * DX,
+                    (k as f64 + 0.5) * DX,
+                ));
+            }
+        }
+    }
+    let stress: Vec<Matrix3<f64>> = x
+        .iter()
+        .map(|p| {
+            let szz = -rho_g * (h - p.z);
+            Matrix3::new(0.5 * szz, 0.0, 7.0, 0.0, 0.5 * szz, 0.0, 7.0, 0.0, szz)
+        })
+        .collect();
+    let v = vec![Vector3::zeros(); x.len()];
+    let extras = [ExtraField {
+        name: "stress",
+        unit: "Pa",
+        data: ExtraData::Tensor(&stress),
+    }];
+    let path = write_dump_extras(
+        "hydro.h5",
+        "grain",
+        &[(1.0, x.clone(), v.clone())],
+        3,
+        &extras,
+    );
+    let p = path.to_str().unwrap();
+    let csv = ok(&["stress", p, "--csv"]);
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frame,step,time_s,z_m,sigma_zz_pa,count")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 15);
+    for (k, r) in rows.iter().enumerate() {
+        let z = (k as f64 + 0.5) * DX;
+        let want = -rho_g * (h - z);
+        assert!((r[3] - z).abs() < 1e-15);
+        assert!(
+            (r[4] - want).abs() <= 1e-12 * want.abs(),
+            "bin {k}: {} vs {want}",
+            r[4]
+        );
+        assert_eq!(r[5], 20.0);
+    }
+    let json = ok(&["stress", p, "--json"]);
+    assert!(json.contains("\"sigma_zz_pa\": "), "{json}");
+    // A dump without stresses: the message names the element.
+    let bare = write_dump("nostress.h5", "grain", &[(1.0, x, v)]);
+    fails(&["stress", bare.to_str().unwrap()], "stress");
+}
+
+#[test]
 fn stop_time_of_a_decaying_flow() {
     // Every particle moves at v(t) = exp(-t / 0.1) along x (rms = max =
     // v(t)), frames every 0.05 s: v < 0.01 from t > 0.1 ln 100 = 0.4605 s,
@@ -464,7 +546,7 @@ fn mistakes_are_clear_errors() {
 fn help_lists_every_verb() {
     let h = ok(&["-h"]);
     for verb in [
-        "deposit", "profile", "velocity", "stop", "--plot", "--frame",
+        "deposit", "profile", "velocity", "stress", "stop", "--plot", "--frame",
     ] {
         assert!(h.contains(verb), "{verb}");
     }

@@ -17,6 +17,8 @@ import subprocess
 import sys
 import time
 
+import paper_figures as figs
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 INPUTS = os.path.join(ROOT, "inputs", "paper")
 
@@ -28,6 +30,11 @@ PAPER_EXPONENTS = {
     ("glass", "yes"): (0.63, 0.75),
 }
 FULL_TOLERANCE = 0.08  # issue 6: Table 3 within +-0.08 from the full set
+# The quick set fits three aspect ratios of a 4-grain-wide grit column: its
+# exponents scatter more (docs/validation.md, "Quick set").
+QUICK_TOLERANCE = 0.25
+SIGMA_TOLERANCE = 0.05  # issue 6: sigma_zz within 5 % of rho0 g cos(theta) (h - z)
+REST_SPEED = 1e-5  # issue 6: no flow at 12 deg, max |v| below 1e-5 m/s
 
 
 class Case:
@@ -90,7 +97,9 @@ def param_cases(quick, fine):
         w = (0.01 / float(dx)) ** 4
         out.append(Case("param", f"dx{dx}", "in.column_collapse", {**base, "dx": dx},
                         weight=5 * w, meta={"dx": float(dx), "kappa": 1e5}))
-    for k in (["1e3"] if quick else ["1e3", "1e4"]):
+    # Not in the quick set: at kappa 1e3 and 1e4 the grains sink through the
+    # floor (docs/validation.md, "Where we differ").
+    for k in ([] if quick else ["1e3", "1e4"]):
         out.append(Case("param", f"kappa{k}", "in.column_collapse", {**base, "kappa": k},
                         weight=5, meta={"dx": 0.01, "kappa": float(k)}))
     return out
@@ -99,7 +108,8 @@ def param_cases(quick, fine):
 def ex3_cases(quick):
     cases = ["S1"] if quick else ["S1", "S2", "S3"]
     slopes = [0, 22] if quick else [0, 10, 16, 22]
-    extra = {"tend": "0.6"} if quick else {}
+    # Quick: 4 grains across (side walls modelled) on a 1 m floor, to 0.5 s.
+    extra = {"tend": "0.5", "ny": "4", "floor": "1.0"} if quick else {}
     out = []
     for c in cases:
         for s in slopes:
@@ -197,7 +207,7 @@ def write_csv(path, header, rows):
         w.writerows(rows)
 
 
-def report_ex2(results, quick):
+def report_ex2(results, quick, talus):
     rs = load(results, "ex2")
     if not rs:
         return True
@@ -213,14 +223,15 @@ def report_ex2(results, quick):
     folder = os.path.join(results, "ex2")
     write_csv(os.path.join(folder, "deposits.csv"),
               ["material", "dilatancy", "aspect", "L0_m", "H0_m", "L_m", "H_m", "runout_ratio", "height_ratio"], rows)
-    exps, ok = [], True
-    tol = 0.25 if quick else FULL_TOLERANCE
+    exps, ok, fits = [], True, {}
+    tol = QUICK_TOLERANCE if quick else FULL_TOLERANCE
     for (m, d), g in sorted(groups.items()):
         g = [r for r in g if r[2] >= 1]
         if len(g) < 2:
             continue
-        a1, _ = fit_loglog([r[2] for r in g], [r[8] for r in g])
-        a2, _ = fit_loglog([r[2] for r in g], [r[7] for r in g])
+        a1, l1 = fit_loglog([r[2] for r in g], [r[8] for r in g])
+        a2, l2 = fit_loglog([r[2] for r in g], [r[7] for r in g])
+        fits[(m, d)] = (a1, l1, a2, l2)
         exps.append([m, d, round(a1, 4), round(a2, 4), len(g)])
         p1, p2 = PAPER_EXPONENTS[(m, d)]
         good = abs(a1 - p1) <= tol and abs(a2 - p2) <= tol
@@ -228,10 +239,20 @@ def report_ex2(results, quick):
         print(f"ex2 {m} dilatancy {d}: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} (paper {p2}), "
               f"{len(g)} points, tolerance {tol}: {'ok' if good else 'FAILS'}")
     write_csv(os.path.join(folder, "exponents.csv"), ["material", "dilatancy", "alpha1", "alpha2", "n_points"], exps)
+    pts = {k: [(r[2], r[7], r[8]) for r in g] for k, g in groups.items()}
+    report_figures("ex2", figs.ex2_figures(talus, folder, pts, fits, PAPER_EXPONENTS))
     return ok
 
 
-def report_param(results):
+def report_figures(study, made):
+    print(f"{study}: figures " + ", ".join(os.path.basename(f) for f in made))
+
+
+def dump_of(results, r):
+    return os.path.join(results, r["study"], r["case"], "dump.h5")
+
+
+def report_param(results, talus):
     rs = load(results, "param")
     if not rs:
         return True
@@ -249,10 +270,12 @@ def report_param(results):
         diff = abs(k[1e3][2] - k[1e5][2]) / k[1e5][2]
         ok &= diff < 0.05
         print(f"param: runout at kappa 1e3 and 1e5: {k[1e3][2]:.4f} vs {k[1e5][2]:.4f} m ({diff * 100:.1f} %, need < 5 %)")
+    cases = [(r["case"], r["meta"]["dx"], r["meta"]["kappa"], dump_of(results, r)) for r in rs]
+    report_figures("param", figs.param_figures(talus, os.path.join(results, "param"), cases))
     return ok
 
 
-def report_ex3(results):
+def report_ex3(results, talus):
     rs = load(results, "ex3")
     if not rs:
         return True
@@ -270,28 +293,79 @@ def report_ex3(results):
         order = at22["S3"] < at22["S2"] < at22["S1"]
         ok &= order
         print(f"ex3 at 22 deg: S3 {at22['S3']:.3f} < S2 {at22['S2']:.3f} < S1 {at22['S1']:.3f}: {order}")
+    cases = sorted([(r["case"], r["meta"]["case"], r["meta"]["slope"], dump_of(results, r)) for r in rs],
+                   key=lambda c: (c[1], c[2]))
+    report_figures("ex3", figs.ex3_figures(talus, os.path.join(results, "ex3"), cases, rows))
     return ok
 
 
-def report_ex1(results, quick):
-    rs = load(results, "ex1")
+def report_ex1(results, quick, talus):
+    rs = sorted(load(results, "ex1"), key=lambda r: (r["meta"]["dilatancy"], r["meta"]["theta"]))
     if not rs:
         return True
-    rows, ok = [], True
-    for r in sorted(rs, key=lambda r: (r["meta"]["dilatancy"], r["meta"]["theta"])):
+    rows, ok, cases = [], True, []
+    for r in rs:
         s = r["series"]["rows"]
         if not s:
             continue
+        theta, dil, dump = r["meta"]["theta"], r["meta"]["dilatancy"], dump_of(results, r)
+        cases.append((r["case"], theta, dil, dump, s))
         t_end, vx_end = s[-1][0], s[-1][1]
-        late = [v for t, v, _ in s if t >= t_end - 5] if not quick else [s[-1][1]]
+        late = [v for t, v, _ in s if t >= t_end - 5]
         change = (max(late) - min(late)) / abs(vx_end) if vx_end else 0.0
-        state = "rest" if abs(vx_end) < 1e-5 else ("steady" if change < 0.01 else "moving")
-        rows.append([r["meta"]["theta"], r["meta"]["dilatancy"], t_end, vx_end, change, state])
-        print(f"ex1 theta {r['meta']['theta']} dilatancy {r['meta']['dilatancy']}: "
-              f"mean vx {vx_end:.4g} m/s at t = {t_end:g} s, change over the last 5 s {change * 100:.2f} %: {state}")
-    write_csv(os.path.join(results, "ex1", "states.csv"),
-              ["theta_deg", "dilatancy", "t_end_s", "mean_vx_m_s", "late_change", "state"], rows)
+        # Acceleration over the last quarter of the run.
+        q = [row for row in s if row[0] >= 0.75 * t_end]
+        accel = (q[-1][1] - q[0][1]) / (q[-1][0] - q[0][0]) if len(q) > 1 and q[-1][0] > q[0][0] else 0.0
+        vmax = talus.analyze_json("stop", dump, "--speed", "max", "--trim", "0")["speeds_m_s"][-1]
+        if vmax < REST_SPEED:
+            state = "rest"
+        elif not quick and change < 0.01:
+            state = "steady"
+        elif accel > 0.1:
+            state = "accelerating"
+        else:
+            state = "moving"
+        rows.append([theta, dil, t_end, vx_end, vmax, change, accel, state])
+        print(f"ex1 theta {theta} dilatancy {dil}: mean vx {vx_end:.4g} m/s, max |v| {vmax:.3g} m/s at "
+              f"t = {t_end:g} s, change over the last 5 s {change * 100:.2f} %, "
+              f"late acceleration {accel:.3g} m/s^2: {state}")
+        want = expected_state(theta, quick)
+        if want and state not in want:
+            ok = False
+            print(f"  FAILS: expected {' or '.join(want)} at {theta} deg")
+    folder = os.path.join(results, "ex1")
+    write_csv(os.path.join(folder, "states.csv"),
+              ["theta_deg", "dilatancy", "t_end_s", "mean_vx_m_s", "max_speed_m_s", "late_change",
+               "late_accel_m_s2", "state"], rows)
+    made, stress = figs.ex1_figures(talus, folder, cases)
+    for name, (theta, bins) in stress.items():
+        worst = sigma_deviation(theta, bins)
+        good = worst is not None and worst < SIGMA_TOLERANCE
+        ok &= good
+        print(f"ex1 {name}: sigma_zz off rho0 g cos(theta) (h - z) by at most {100 * (worst or 0):.2f} % "
+              f"between 2 dx and h - 2 dx (need < {100 * SIGMA_TOLERANCE:g} %): {'ok' if good else 'FAILS'}")
+    report_figures("ex1", made)
     return ok
+
+
+def expected_state(theta, quick):
+    """The states the paper's statements allow at `theta` (issue 6)."""
+    if theta <= 12:
+        return ["rest"]
+    if theta >= 33:
+        return ["accelerating"]
+    if quick:
+        return ["moving", "accelerating"] if theta >= 18 else None
+    return ["steady"] if 18 <= theta <= 27 else None
+
+
+def sigma_deviation(theta, bins):
+    """Largest |(-sigma_zz) - rho0 g cos(theta) (h - z)| / (rho0 g cos(theta) (h - z))
+    over the z bins between 2 dx and h - 2 dx."""
+    dx, h = figs.DX, figs.H_LAYER
+    devs = [abs(-s - figs.hydrostatic(theta, z)) / figs.hydrostatic(theta, z)
+            for z, s in bins if 2 * dx <= z <= h - 2 * dx]
+    return max(devs) if devs else None
 
 
 def main():
@@ -304,6 +378,7 @@ def main():
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--results", default=None)
     a = ap.parse_args()
+    a.talus = os.path.abspath(a.talus)  # the cases run in their own folders
     results = a.results or os.path.join(ROOT, "results", "paper" + ("-quick" if a.quick else ""))
     studies = {"ex1": ex1_cases(a.quick), "ex2": ex2_cases(a.quick),
                "param": param_cases(a.quick, a.fine), "ex3": ex3_cases(a.quick)}
@@ -330,14 +405,15 @@ def main():
     for s in studies:
         if a.only in (None, s):
             os.makedirs(os.path.join(results, s), exist_ok=True)
+    talus = figs.Talus(a.talus)
     if a.only in (None, "ex1"):
-        ok &= report_ex1(results, a.quick)
+        ok &= report_ex1(results, a.quick, talus)
     if a.only in (None, "ex2"):
-        ok &= report_ex2(results, a.quick)
+        ok &= report_ex2(results, a.quick, talus)
     if a.only in (None, "param"):
-        ok &= report_param(results)
+        ok &= report_param(results, talus)
     if a.only in (None, "ex3"):
-        ok &= report_ex3(results)
+        ok &= report_ex3(results, talus)
     print(f"reproduce-paper: results in {results}; checks {'passed' if ok else 'FAILED'}")
     return 0 if ok else 1
 

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::options::{verb_error, FrameSel, Options, Verb};
 use crate::analysis::spacing::median_nn_distance;
@@ -167,28 +167,58 @@ impl Dump {
         }
     }
 
-    fn vectors(&self, element: &str, frame: usize) -> Result<Vec<Vector3<f64>>, Diagnostic> {
+    /// The rows of `element` at `frame`, each of `width` values, without
+    /// the padding rows; `shape_ok` checks the shape after the row count.
+    fn rows(
+        &self,
+        element: &str,
+        frame: usize,
+        shape_ok: fn(&[usize]) -> bool,
+        what: &str,
+    ) -> Result<(usize, Vec<Vec<f64>>), Diagnostic> {
         let (shape, values) =
             read_values(&self.reader, element, frame).map_err(|m| self.error(m))?;
-        let d = shape.get(1).copied().unwrap_or(0);
-        if shape.len() != 2 || !(d == 2 || d == 3) {
+        if shape.len() < 2 || !shape_ok(&shape[1..]) {
             return Err(self.error(format!(
-                "'{}': element '{element}' is not a list of 2- or 3-vectors (shape {shape:?})",
+                "'{}': element '{element}' is not a list of {what} (shape {shape:?})",
                 self.path
             )));
         }
+        let width: usize = shape[1..].iter().product();
         // Rows with a negative id pad a frame written after atoms were
         // deleted (docs/commands/dump_h5md.md): they hold no particle.
         let ids = read_ids(&self.reader, frame);
-        Ok(values
-            .chunks_exact(d)
+        let rows = values
+            .chunks_exact(width)
             .enumerate()
             .filter(|(k, _)| {
                 ids.as_ref()
                     .is_none_or(|ids| ids.get(*k).is_none_or(|&id| id >= 0))
             })
-            .map(|(_, c)| Vector3::new(c[0], c[1], if d == 3 { c[2] } else { 0.0 }))
+            .map(|(_, c)| c.to_vec())
+            .collect();
+        Ok((shape[1], rows))
+    }
+
+    fn vectors(&self, element: &str, frame: usize) -> Result<Vec<Vector3<f64>>, Diagnostic> {
+        let ok = |s: &[usize]| s.len() == 1 && (s[0] == 2 || s[0] == 3);
+        let (d, rows) = self.rows(element, frame, ok, "2- or 3-vectors")?;
+        Ok(rows
+            .iter()
+            .map(|c| Vector3::new(c[0], c[1], if d == 3 { c[2] } else { 0.0 }))
             .collect())
+    }
+
+    /// The stress tensors of `frame` (element `stress`, 3 x 3 per particle,
+    /// row-major); an error names the missing element.
+    pub fn tensors(&self, frame: usize) -> Result<Vec<Matrix3<f64>>, Diagnostic> {
+        let ok = |s: &[usize]| s == [3, 3];
+        let (_, rows) = self
+            .rows("stress", frame, ok, "3 x 3 tensors")
+            .map_err(|e| {
+                e.hint("the dump must hold stresses: dump ... h5md N FILE position stress")
+            })?;
+        Ok(rows.iter().map(|c| Matrix3::from_row_slice(c)).collect())
     }
 
     /// Positions of `frame`.

@@ -6,12 +6,13 @@
 //! talus analyze deposit  DUMP.h5 [--group G] [--frame N|last] [--json|--csv] [--plot F]
 //! talus analyze profile  DUMP.h5 [--frame N,M,last] [--bin W] ...
 //! talus analyze velocity DUMP.h5 [--frame N|last] [--bin W] ...
+//! talus analyze stress   DUMP.h5 [--frame N|last] [--bin W] ...
 //! talus analyze stop     DUMP.h5 [--speed rms|max] [--threshold V] ...
 //! ```
 //!
 //! Each verb is also a library call returning its report
 //! ([`deposit_report`], [`profile_report`], [`velocity_report`],
-//! [`stop_report`]); the rules are in docs/analysis.md.
+//! [`stress_report`], [`stop_report`]); the rules are in docs/analysis.md.
 
 pub mod deposit;
 pub mod dump;
@@ -25,7 +26,7 @@ use std::path::Path;
 pub use deposit::{deposit_report, profile_report, DepositReport, ProfileReport};
 pub use options::{Format, FrameSel, Options, SpeedMeasure, Verb, VERBS};
 pub use stop::{stop_report, StopReport};
-pub use velocity::{velocity_report, VelocityReport};
+pub use velocity::{stress_report, velocity_report, Quantity, VelocityReport};
 
 use crate::input::diagnostics::Diagnostic;
 use crate::output::plot::Figure;
@@ -91,6 +92,7 @@ pub fn report(o: &Options) -> Result<Box<dyn Report>, Diagnostic> {
         Verb::Deposit => Box::new(deposit_report(o)?),
         Verb::Profile => Box::new(profile_report(o)?),
         Verb::Velocity => Box::new(velocity_report(o)?),
+        Verb::Stress => Box::new(stress_report(o)?),
         Verb::Stop => Box::new(stop_report(o)?),
     })
 }

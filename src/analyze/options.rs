@@ -13,12 +13,20 @@ pub enum Verb {
     Profile,
     /// Binned velocity profile v_x(z) at one frame.
     Velocity,
+    /// Binned normal stress profile sigma_zz(z) at one frame.
+    Stress,
     /// The time at which the flow stops.
     Stop,
 }
 
 /// Every verb, in the order `talus analyze -h` lists them.
-pub const VERBS: [Verb; 4] = [Verb::Deposit, Verb::Profile, Verb::Velocity, Verb::Stop];
+pub const VERBS: [Verb; 5] = [
+    Verb::Deposit,
+    Verb::Profile,
+    Verb::Velocity,
+    Verb::Stress,
+    Verb::Stop,
+];
 
 /// Options every verb takes.
 const COMMON: [&str; 6] = ["--group", "--dx", "--json", "--csv", "--plot", "--help"];
@@ -30,6 +38,7 @@ impl Verb {
             Verb::Deposit => "deposit",
             Verb::Profile => "profile",
             Verb::Velocity => "velocity",
+            Verb::Stress => "stress",
             Verb::Stop => "stop",
         }
     }
@@ -45,6 +54,7 @@ impl Verb {
             Verb::Deposit => "runout and final height of the deposit at one frame",
             Verb::Profile => "deposit profile h(x) at one or more frames",
             Verb::Velocity => "binned velocity profile v_x(z) at one frame",
+            Verb::Stress => "binned normal stress profile sigma_zz(z) at one frame",
             Verb::Stop => "the time at which the flow stops (speed history)",
         }
     }
@@ -65,6 +75,10 @@ impl Verb {
                 "talus analyze velocity DUMP.h5 [--group G] [--frame N|last] [--bin W] \
                  [--dx D|auto] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
             }
+            Verb::Stress => {
+                "talus analyze stress DUMP.h5 [--group G] [--frame N|last] [--bin W] \
+                 [--dx D|auto] [--z-ref Z] [--json|--csv] [--plot FILE.png|FILE.svg]"
+            }
             Verb::Stop => {
                 "talus analyze stop DUMP.h5 [--group G] [--speed rms|max] [--trim F] [--threshold V] \
                  [--dx D|auto] [--json|--csv] [--plot FILE.png|FILE.svg]"
@@ -77,7 +91,7 @@ impl Verb {
         match self {
             Verb::Deposit => &["--frame", "--bin", "--n-min", "--x-ref", "--z-ref"],
             Verb::Profile => &["--frame", "--bin", "--n-min", "--x-ref", "--z-ref"],
-            Verb::Velocity => &["--frame", "--bin", "--z-ref"],
+            Verb::Velocity | Verb::Stress => &["--frame", "--bin", "--z-ref"],
             Verb::Stop => &["--speed", "--trim", "--threshold"],
         }
     }

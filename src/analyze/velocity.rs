@@ -1,5 +1,6 @@
-//! `talus analyze velocity`: the binned velocity profile v_x(z) of one
-//! frame ([`crate::analysis::profile::velocity_profile`]).
+//! `talus analyze velocity` and `talus analyze stress`: a per-particle
+//! quantity binned in z at one frame ([`crate::analysis::profile::binned_mean`]):
+//! the velocity profile v_x(z) or the normal stress profile sigma_zz(z).
 
 use super::dump::Dump;
 use super::format::{csv_num, json_array, text_num, JsonObject};
@@ -9,9 +10,47 @@ use crate::analysis::profile::{velocity_profile, BinMean};
 use crate::input::diagnostics::Diagnostic;
 use crate::output::plot::{Figure, Mark};
 
-/// The velocity profile of one frame.
+/// The quantity a z profile bins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// The flow velocity v_x (m/s): `analyze velocity`.
+    Vx,
+    /// The up-up component of the stress, sigma_zz (sigma_yy in 2-D), Pa
+    /// (negative in compression): `analyze stress`.
+    SigmaZz,
+}
+
+impl Quantity {
+    /// Column name and JSON key of the bin means.
+    pub fn key(self) -> &'static str {
+        match self {
+            Quantity::Vx => "vx_m_s",
+            Quantity::SigmaZz => "sigma_zz_pa",
+        }
+    }
+
+    /// Axis label of the figure.
+    fn label(self) -> &'static str {
+        match self {
+            Quantity::Vx => "v_x (m/s)",
+            Quantity::SigmaZz => "sigma_zz (Pa)",
+        }
+    }
+
+    /// Title of the figure.
+    fn title(self) -> &'static str {
+        match self {
+            Quantity::Vx => "Velocity profile",
+            Quantity::SigmaZz => "Normal stress profile",
+        }
+    }
+}
+
+/// A z profile of one frame: v_x(z) (`velocity`) or sigma_zz(z) (`stress`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct VelocityReport {
+    /// What the bins average.
+    pub quantity: Quantity,
     /// Dump file.
     pub file: String,
     /// Particle group.
@@ -28,13 +67,23 @@ pub struct VelocityReport {
     pub bin_m: f64,
     /// Floor: bins start there.
     pub z_ref_m: f64,
-    /// Mean v_x of every non-empty z bin, bottom to top.
+    /// Mean of the quantity in every non-empty z bin, bottom to top.
     pub bins: Vec<BinMean>,
 }
 
 /// `analyze velocity`: v_x(z) at the selected frame (default last), in z
 /// bins of `--bin`, else `--dx`, else the spacing of frame 0, from `--z-ref`.
 pub fn velocity_report(o: &Options) -> Result<VelocityReport, Diagnostic> {
+    z_profile_report(o, Quantity::Vx)
+}
+
+/// `analyze stress`: sigma_zz(z) at the selected frame, binned as
+/// [`velocity_report`] bins v_x; the dump must hold `stress`.
+pub fn stress_report(o: &Options) -> Result<VelocityReport, Diagnostic> {
+    z_profile_report(o, Quantity::SigmaZz)
+}
+
+fn z_profile_report(o: &Options, quantity: Quantity) -> Result<VelocityReport, Diagnostic> {
     let dump = Dump::open(o)?;
     let frame = dump.resolve(o.single_frame())?;
     let bin = match o.bin {
@@ -42,18 +91,25 @@ pub fn velocity_report(o: &Options) -> Result<VelocityReport, Diagnostic> {
         None => dump.spacing(o)?,
     };
     let c = dump.coordinates(frame)?;
-    let v = dump.velocities(frame)?;
-    if v.len() != c.up.len() {
+    let values: Vec<f64> = match quantity {
+        Quantity::Vx => dump.velocities(frame)?.iter().map(|v| v.x).collect(),
+        Quantity::SigmaZz => {
+            let up = dump.dimension - 1;
+            dump.tensors(frame)?.iter().map(|s| s[(up, up)]).collect()
+        }
+    };
+    if values.len() != c.up.len() {
         return Err(o.error(format!(
-            "frame {frame}: {} velocities for {} positions",
-            v.len(),
+            "frame {frame}: {} values of {} for {} positions",
+            values.len(),
+            quantity.key(),
             c.up.len()
         )));
     }
-    let vx: Vec<f64> = v.iter().map(|v| v.x).collect();
-    let bins = velocity_profile(&c.up, &vx, o.z_ref, bin)
+    let bins = velocity_profile(&c.up, &values, o.z_ref, bin)
         .map_err(|m| o.error(format!("frame {frame}: {m}")))?;
     Ok(VelocityReport {
+        quantity,
         file: dump.path.clone(),
         group: dump.group.clone(),
         frame,
@@ -69,7 +125,7 @@ pub fn velocity_report(o: &Options) -> Result<VelocityReport, Diagnostic> {
 impl Report for VelocityReport {
     fn text(&self) -> String {
         let mut out = format!(
-            "{} (group {}), frame {}, step {}, t = {} s: {} particles, z bins of {} m from z_ref = {} m\n  z_m        vx_m_s       count\n",
+            "{} (group {}), frame {}, step {}, t = {} s: {} particles, z bins of {} m from z_ref = {} m\n  z_m        {:<12} count\n",
             self.file,
             self.group,
             self.frame,
@@ -77,7 +133,8 @@ impl Report for VelocityReport {
             text_num(self.time_s),
             self.particles,
             text_num(self.bin_m),
-            text_num(self.z_ref_m)
+            text_num(self.z_ref_m),
+            self.quantity.key()
         );
         for b in &self.bins {
             out.push_str(&format!(
@@ -91,7 +148,7 @@ impl Report for VelocityReport {
     }
 
     fn csv(&self) -> String {
-        let mut out = String::from("frame,step,time_s,z_m,vx_m_s,count\n");
+        let mut out = format!("frame,step,time_s,z_m,{},count\n", self.quantity.key());
         for b in &self.bins {
             out.push_str(&format!(
                 "{},{},{},{},{},{}\n",
@@ -110,7 +167,7 @@ impl Report for VelocityReport {
         let bins = json_array(self.bins.iter().map(|b| {
             JsonObject::new()
                 .num("z_m", b.center)
-                .num("vx_m_s", b.mean)
+                .num(self.quantity.key(), b.mean)
                 .int("count", b.count)
                 .finish()
         }));
@@ -129,11 +186,12 @@ impl Report for VelocityReport {
 
     fn figure(&self) -> Figure {
         let title = format!(
-            "Velocity profile, frame {}, t = {} s",
+            "{}, frame {}, t = {} s",
+            self.quantity.title(),
             self.frame,
             text_num(self.time_s)
         );
-        let mut f = Figure::new(&title, "v_x (m/s)", "z - z_ref (m)");
+        let mut f = Figure::new(&title, self.quantity.label(), "z - z_ref (m)");
         let pts = self
             .bins
             .iter()

@@ -68,8 +68,10 @@ pub struct Figure {
     pub width: usize,
     /// Height in pixels.
     pub height: usize,
-    /// Make both axes include 0 (a logarithmic y axis ignores it).
+    /// Make both axes include 0 (a logarithmic axis ignores it).
     pub include_zero: bool,
+    /// Logarithmic x axis; points with x <= 0 are skipped.
+    pub log_x: bool,
     /// Logarithmic y axis; points with y <= 0 are skipped.
     pub log_y: bool,
 }
@@ -122,6 +124,7 @@ impl Figure {
             width: 800,
             height: 500,
             include_zero: true,
+            log_x: false,
             log_y: false,
         }
     }
@@ -135,9 +138,30 @@ impl Figure {
         });
     }
 
-    /// Whether `p` can be drawn: finite, and y > 0 on a logarithmic axis.
+    /// Whether `p` can be drawn: finite, and positive along a logarithmic
+    /// axis.
     fn drawable(&self, p: (f64, f64)) -> bool {
-        p.0.is_finite() && p.1.is_finite() && (!self.log_y || p.1 > 0.0)
+        p.0.is_finite()
+            && p.1.is_finite()
+            && (!self.log_x || p.0 > 0.0)
+            && (!self.log_y || p.1 > 0.0)
+    }
+
+    /// The axis covering `values` (the drawable points' x or y): whole
+    /// decades if `log`, else nice steps, from 0 if `include_zero`.
+    fn fit_axis(&self, values: impl Iterator<Item = f64>, log: bool) -> Axis {
+        let zero = self.include_zero && !log;
+        let start = if zero {
+            (0.0, 0.0)
+        } else {
+            (f64::INFINITY, f64::NEG_INFINITY)
+        };
+        let (lo, hi) = values.fold(start, |(a, b), v| (a.min(v), b.max(v)));
+        if log {
+            Axis::fit_log(lo, hi, TARGET_TICKS)
+        } else {
+            Axis::fit(lo, hi, TARGET_TICKS)
+        }
     }
 
     fn finite_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
@@ -149,36 +173,11 @@ impl Figure {
 
     /// The axes and the plot area; fails if no series has a finite point.
     pub fn layout(&self) -> Result<Layout, String> {
-        let mut lo = if self.include_zero {
-            (0.0, 0.0)
-        } else {
-            (f64::INFINITY, f64::INFINITY)
-        };
-        let mut hi = if self.include_zero {
-            (0.0, 0.0)
-        } else {
-            (f64::NEG_INFINITY, f64::NEG_INFINITY)
-        };
-        let mut any = false;
-        for p in self.finite_points() {
-            any = true;
-            lo = (lo.0.min(p.0), lo.1.min(p.1));
-            hi = (hi.0.max(p.0), hi.1.max(p.1));
-        }
-        if !any {
+        if self.finite_points().next().is_none() {
             return Err("nothing to plot: no finite data point".to_string());
         }
-        let x = Axis::fit(lo.0, hi.0, TARGET_TICKS);
-        let y = if self.log_y {
-            let (ylo, yhi) = self
-                .finite_points()
-                .fold((f64::INFINITY, 0.0f64), |(a, b), p| {
-                    (a.min(p.1), b.max(p.1))
-                });
-            Axis::fit_log(ylo, yhi, TARGET_TICKS)
-        } else {
-            Axis::fit(lo.1, hi.1, TARGET_TICKS)
-        };
+        let x = self.fit_axis(self.finite_points().map(|p| p.0), self.log_x);
+        let y = self.fit_axis(self.finite_points().map(|p| p.1), self.log_y);
         let char_h = (CELL_H * SCALE) as f64;
         let widest = y
             .ticks
@@ -399,5 +398,23 @@ mod tests {
         let (_, py) = lg.to_pixel((0.0, 1e-2));
         assert!((py - (lg.bottom - (lg.bottom - lg.top) / 3.0)).abs() < 1e-9);
         assert!(f.save(Path::new("figure.txt")).is_err());
+        // Log-log: x = 2 sits log10(2) of the way along the decade 1..10,
+        // and include_zero does not apply to a logarithmic axis.
+        let mut h = Figure::new("", "a", "r");
+        (h.log_x, h.log_y) = (true, true);
+        h.push(
+            "",
+            vec![(1.0, 1.0), (2.0, 4.0), (-1.0, 3.0), (8.0, 64.0)],
+            Mark::Line,
+        );
+        let ll = h.layout().expect("log-log layout");
+        assert_eq!(
+            (ll.x.lo, ll.x.hi, ll.y.lo, ll.y.hi),
+            (1.0, 10.0, 1.0, 100.0)
+        );
+        let (px, py) = ll.to_pixel((2.0, 10.0));
+        let along = (px - ll.left) / (ll.right - ll.left);
+        assert!((along - 2f64.log10()).abs() < 1e-12, "{along}");
+        assert!((py - (ll.bottom + ll.top) / 2.0).abs() < 1e-9);
     }
 }

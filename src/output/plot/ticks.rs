@@ -1,6 +1,7 @@
 //! Axis ranges and "nice" tick marks: steps of 1, 2 or 5 times a power of
 //! ten, the range widened to whole steps, labels with as many decimals as
-//! the step needs; or, on a logarithmic axis, whole decades.
+//! the step needs; or, on a logarithmic axis, whole decades (with ticks at
+//! 2 and 5 times each power of ten when the axis spans at most two decades).
 
 /// One axis: the shown range and its ticks.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,9 +74,19 @@ impl Axis {
         let step = (((last - first) as f64) / target.max(1) as f64)
             .ceil()
             .max(1.0) as i64;
+        // Within two decades the powers of ten alone are too few ticks.
+        let mantissas: &[f64] = if last - first <= 2 {
+            &[1.0, 2.0, 5.0]
+        } else {
+            &[1.0]
+        };
         let ticks = (first..=last)
             .filter(|e| (e - first) % step == 0)
-            .map(|e| 10f64.powi(e as i32))
+            .flat_map(|e| {
+                let p = 10f64.powi(e as i32);
+                let n = if e == last { 1 } else { mantissas.len() };
+                mantissas[..n].iter().map(move |m| m * p)
+            })
             .collect();
         Axis {
             lo: 10f64.powi(first as i32),
@@ -100,9 +111,16 @@ impl Axis {
     /// The label of tick value `v`.
     pub fn label(&self, v: f64) -> String {
         if self.log {
-            match v.log10().round() as i32 {
-                0 => "1".to_string(),
-                e => format!("1e{e}"),
+            let e = v.log10().floor() as i32;
+            let e = if (v / 10f64.powi(e + 1) - 1.0).abs() < 1e-9 {
+                e + 1
+            } else {
+                e
+            };
+            let m = (v / 10f64.powi(e)).round() as i64;
+            match e {
+                0 => m.to_string(),
+                e => format!("{m}e{e}"),
             }
         } else {
             format_tick(v, self.step, self.lo.abs().max(self.hi.abs()))
@@ -175,6 +193,13 @@ mod tests {
         let b = Axis::fit_log(1e-9, 500.0, 5);
         assert_eq!(b.ticks, [1e-9, 1e-6, 1e-3, 1.0, 1e3]);
         assert_eq!(b.hi, 1e3);
+        // Two decades: ticks at 1, 2 and 5 times each power of ten.
+        let c = Axis::fit_log(0.5, 9.0, 5);
+        assert_eq!((c.lo, c.hi), (0.1, 10.0));
+        assert_eq!(c.ticks.len(), 7);
+        let labels: Vec<String> = c.ticks.iter().map(|&t| c.label(t)).collect();
+        assert_eq!(labels, ["1e-1", "2e-1", "5e-1", "1", "2", "5", "1e1"]);
+        assert!((c.fraction(2.0) - (0.5 + 2f64.log10() / 2.0)).abs() < 1e-15);
     }
 
     #[test]
