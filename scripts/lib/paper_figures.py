@@ -37,16 +37,18 @@ class Talus:
         return json.loads(self._run(["analyze", verb, dump, "--group", "grain", *options, "--json"]))
 
     def plot(self, out, title, xlabel, ylabel, series, log_x=False, log_y=False, zero=True):
-        """`talus plot OUT ...`; series: dicts with csv, x, y and optional where
-        (list of "COL=VALUE"), label, mark."""
-        args = ["plot", out, "--title", title, "--xlabel", xlabel, "--ylabel", ylabel]
+        """`talus plot OUT ...` for OUT.svg and the same figure as OUT.png;
+        series: dicts with csv, x, y and optional where (list of
+        "COL=VALUE"), label, mark. Returns OUT."""
+        args = ["--title", title, "--xlabel", xlabel, "--ylabel", ylabel]
         args += ["--log-x"] * log_x + ["--log-y"] * log_y + ["--no-zero"] * (not zero)
         for s in series:
             args += ["--csv", s["csv"], "--x", s["x"], "--y", s["y"]]
             for w in s.get("where", []):
                 args += ["--where", w]
             args += ["--label", s.get("label", ""), "--mark", s.get("mark", "line")]
-        self._run(args)
+        for f in (out, os.path.splitext(out)[0] + ".png"):
+            self._run(["plot", f] + args)
         return out
 
 
@@ -117,19 +119,35 @@ def ex2_figures(talus, folder, groups, fits, paper):
 
 # --- Ex. 1: inclined plane ----------------------------------------------------
 
-def ex1_figures(talus, folder, cases):
-    """Mean v_x(t) of every case, v_x(z) and -sigma_zz(z) at the last frame
-    with the hydrostatic line, one set of figures per dilatancy. cases: list
-    of (name, theta, dilatancy, dump, series rows [t, vx, vrms]). Returns
-    (figures, {name: (theta, [(z, sigma_zz)])})."""
+def mean_stress(talus, dump, window):
+    """sigma_zz(z) averaged over the frames of the last `window` seconds:
+    [(z, mean sigma_zz)], and the number of frames. A single frame carries
+    the pressure waves of the weakly compressible model (about 15 % at 16
+    grains a bin); the average over uncorrelated frames does not."""
+    times = talus.analyze_json("stop", dump)["times_s"]
+    frames = [k for k, t in enumerate(times) if t >= times[-1] - window]
+    sums = {}
+    for k in frames:
+        for r in talus.analyze("stress", dump, "--dx", f"{DX}", "--frame", str(k)):
+            z = round(float(r["z_m"]), 9)
+            sums.setdefault(z, []).append(float(r["sigma_zz_pa"]))
+    return [(z, sum(v) / len(v)) for z, v in sorted(sums.items()) if len(v) == len(frames)], len(frames)
+
+
+def ex1_figures(talus, folder, cases, window):
+    """Mean v_x(t) of every case, v_x(z) at the last frame and -sigma_zz(z)
+    averaged over the last `window` seconds with the hydrostatic line, one
+    set of figures per dilatancy. cases: list of (name, theta, dilatancy,
+    dump, series rows [t, vx, vrms]). Returns (figures, {name: (theta,
+    [(z, sigma_zz)], frames averaged)})."""
     vt, vz, sz = (os.path.join(folder, f) for f in ("vx_t.csv", "vx_z.csv", "sigma_zz.csv"))
     write_csv(vt, ["case", "t_s", "vx_m_s"], [[n, t, vx] for n, _, _, _, s in cases for t, vx, _ in s])
     vz_rows, sz_rows, stress = [], [], {}
     for n, th, d, dump, _ in cases:
         for r in talus.analyze("velocity", dump, "--dx", f"{DX}"):
             vz_rows.append([n, r["time_s"], r["z_m"], r["vx_m_s"]])
-        bins = [(float(r["z_m"]), float(r["sigma_zz_pa"])) for r in talus.analyze("stress", dump, "--dx", f"{DX}")]
-        stress[n] = (th, bins)
+        bins, nframes = mean_stress(talus, dump, window)
+        stress[n] = (th, bins, nframes)
         sz_rows += [[n, z, -s, hydrostatic(th, z)] for z, s in bins]
     write_csv(vz, ["case", "time_s", "z_m", "vx_m_s"], vz_rows)
     write_csv(sz, ["case", "z_m", "minus_sigma_zz_pa", "hydrostatic_pa"], sz_rows)
@@ -151,7 +169,8 @@ def ex1_figures(talus, folder, cases):
         series += [{"csv": sz, "x": "hydrostatic_pa", "y": "z_m", "where": [f"case={c[0]}"],
                     "label": f"rho0 g cos{c[1]} (h-z)"} for c in shown]
         made.append(talus.plot(os.path.join(folder, f"sigma_zz_dil{d}.svg"),
-                               f"Ex. 1, dilatancy {d}: -sigma_zz(z), last frame", "-sigma_zz (Pa)", "z (m)",
+                               f"Ex. 1, dilatancy {d}: -sigma_zz(z), mean of the last {window:g} s",
+                               "-sigma_zz (Pa)", "z (m)",
                                series))
     return made, stress
 
