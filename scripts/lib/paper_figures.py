@@ -202,7 +202,7 @@ def param_figures(talus, folder, cases):
     for what, pick, label in (("dx", lambda c: c[2] == 1e5, lambda c: f"dx = {c[1] * 100:g} cm"),
                               ("kappa", lambda c: c[1] == 0.01, lambda c: f"kappa = {c[2]:.0e} Pa")):
         chosen = sorted((c for c in cases if pick(c)), key=lambda c: (c[1], c[2]))
-        if chosen:
+        if len(chosen) > 1 or (chosen and what == "dx"):
             made.append(talus.plot(os.path.join(folder, f"profiles_{what}.svg"),
                                    f"Parametric collapse: final profiles by {what}", "x (m)", "h (m)",
                                    [{"csv": path, "x": "x_m", "y": "h_m", "where": [f"case={c[0]}"],

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -78,8 +79,10 @@ def fmt(x):
 def ex1_cases(quick):
     thetas = [12, 21, 33] if quick else list(range(12, 34, 3))
     dils = ["no"] if quick else ["no", "yes"]
-    # Quick: frames every 100 steps (0.03 s), for the stress average of the last second.
-    extra = {"tend": "2", "nx": "4", "ny": "4", "dumpevery": "100"} if quick else {"tend": "30"}
+    # Quick: frames and thermo rows every 100 steps (0.03 s), for the stress
+    # average of the last second and the onset in v_x(t).
+    extra = ({"tend": "2", "nx": "4", "ny": "4", "dumpevery": "100", "thermo": "100"} if quick
+             else {"tend": "30"})
     out = []
     for d in dils:
         for t in thetas:
@@ -392,6 +395,16 @@ def sigma_deviation(theta, bins):
     return max(devs) if devs else None
 
 
+def copy_figures(results, studies, dest):
+    os.makedirs(dest, exist_ok=True)
+    for s in studies:
+        folder = os.path.join(results, s)
+        for f in sorted(os.listdir(folder)):
+            if f.endswith(".png"):
+                shutil.copyfile(os.path.join(folder, f), os.path.join(dest, f"{s}_{f}"))
+    print(f"reproduce-paper: PNG figures copied to {dest}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--talus", required=True)
@@ -401,6 +414,8 @@ def main():
     ap.add_argument("--nt", type=int, default=0)
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--results", default=None)
+    ap.add_argument("--copy-figures", metavar="DIR", default=None,
+                    help="copy every PNG figure to DIR/<study>_<name>.png (docs/figures/paper-quick)")
     a = ap.parse_args()
     a.talus = os.path.abspath(a.talus)  # the cases run in their own folders
     results = a.results or os.path.join(ROOT, "results", "paper" + ("-quick" if a.quick else ""))
@@ -438,6 +453,8 @@ def main():
         ok &= report_param(results, talus)
     if a.only in (None, "ex3"):
         ok &= report_ex3(results, talus)
+    if a.copy_figures:
+        copy_figures(results, [s for s in studies if a.only in (None, s)], a.copy_figures)
     print(f"reproduce-paper: results in {results}; checks {'passed' if ok else 'FAILED'}")
     return 0 if ok else 1
 
