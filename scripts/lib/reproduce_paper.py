@@ -351,7 +351,7 @@ def report_ex1(results, quick, talus):
             state = "moving"
         rows.append([theta, dil, t_end, vx_end, vmax, change, accel, state])
         print(f"ex1 theta {theta} dilatancy {dil}: mean vx {vx_end:.4g} m/s, max |v| {vmax:.3g} m/s at "
-              f"t = {t_end:g} s, change over the last 5 s {change * 100:.2f} %, "
+              f"t = {t_end:g} s, change over the last {min(5, t_end):.3g} s {change * 100:.2f} %, "
               f"late acceleration {accel:.3g} m/s^2: {state}")
         want = expected_state(theta, quick)
         if want:
