@@ -139,6 +139,9 @@ pub struct SphGranular {
     alpha_of_type: Vec<f64>,
     /// The elastoplastic parameters of each type by type number.
     shear_of_type: Vec<Option<RigidRegime>>,
+    /// The artificial-viscosity coefficient shared by all types with
+    /// coefficients, if they share one.
+    uniform_alpha: Option<f64>,
     scratch: Scratch,
 }
 
@@ -159,6 +162,7 @@ impl SphGranular {
             wall_of_type: Vec::new(),
             alpha_of_type: Vec::new(),
             shear_of_type: Vec::new(),
+            uniform_alpha: None,
             scratch: Scratch::default(),
         })
     }
@@ -450,6 +454,9 @@ struct Scratch {
     /// Pass 3: `sigma/rho^2` of every atom (Eq. 15), freed at the end of
     /// the pass.
     s: Mutex<Vec<Sym3>>,
+    /// Per local atom: whether pass 2 met a wall particle among its
+    /// neighbours within the support (pass 3 then takes the general loop).
+    near_wall: Mutex<Vec<bool>>,
 }
 
 impl Clone for Scratch {
@@ -645,6 +652,52 @@ impl Pairs {
     }
 }
 
+/// What Eq. 15 reads of the neighbours of an interior atom whose support
+/// holds no wall particle (pass 3's common case).
+struct InteriorForce<'a> {
+    vest: &'a [Vector3<f64>],
+    mass: &'a [f64],
+    rho: &'a [f64],
+    aux: &'a [AtomAux],
+    /// `sigma/rho^2` per atom.
+    s: &'a [Sym3],
+}
+
+impl InteriorForce<'_> {
+    /// `sum_b m_b (s_a + s_b - Pi_ab I) . grad_a W_ab` (Eqs. 15, 17) over
+    /// the pairs of atom `a` held in `pairs` (gradient factors in
+    /// `pairs.k`), in their order, with the viscosity `av(b)` of each pair:
+    /// the operations of pass 3's general loop for interior pairs, without
+    /// its wall branch.
+    #[inline(always)]
+    fn sum(
+        &self,
+        pairs: &Pairs,
+        a: usize,
+        av: impl Fn(usize) -> ArtificialViscosity,
+    ) -> Vector3<f64> {
+        let n = pairs.n;
+        let (va, rho_a, c_a, s_a) = (self.vest[a], self.rho[a], self.aux[a].c, self.s[a]);
+        let mut acc = Vector3::zeros();
+        for (((((&b, &dx), &dy), &dz), &r2), &f) in pairs.idx[..n]
+            .iter()
+            .zip(&pairs.dx[..n])
+            .zip(&pairs.dy[..n])
+            .zip(&pairs.dz[..n])
+            .zip(&pairs.r2[..n])
+            .zip(&pairs.k[..n])
+        {
+            let b = b as usize;
+            let v_ab = va - self.vest[b];
+            let vr = v_ab.x * dx + v_ab.y * dy + v_ab.z * dz;
+            let pi = av(b).pi_branchless(c_a, self.aux[b].c, rho_a, self.rho[b], vr, r2);
+            let g = Vector3::new(dx * f, dy * f, dz * f);
+            acc += momentum_pair_term_sym(self.mass[b], &s_a, &self.s[b], pi, &g);
+        }
+        acc
+    }
+}
+
 impl SphGranular {
     /// The wall surfaces by index, resolved once per pass.
     fn surfaces<'a>(
@@ -675,6 +728,14 @@ impl SphGranular {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    /// The near-wall flags of pass 2, locked for one pass.
+    fn near_wall(&self) -> std::sync::MutexGuard<'_, Vec<bool>> {
+        self.scratch
+            .near_wall
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
     /// The support masks of pass 0, locked for one pass.
     fn support(&self) -> std::sync::MutexGuard<'_, Vec<u128>> {
         self.scratch
@@ -683,6 +744,7 @@ impl SphGranular {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    #[inline(never)]
     fn pass_density_sum(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
@@ -718,6 +780,7 @@ impl SphGranular {
             });
     }
 
+    #[inline(never)]
     fn pass_shepard(&self, ctx: &mut PairContext) -> Result<(), RunError> {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
@@ -779,6 +842,7 @@ impl SphGranular {
         }
     }
 
+    #[inline(never)]
     fn pass_stress(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let dt = ctx.dt;
@@ -835,6 +899,8 @@ impl SphGranular {
         let aux = &aux[..na];
         let support = self.support();
         let support = &support[..];
+        let mut near_wall = self.near_wall();
+        near_wall.resize(n, true);
         (
             &mut strain[..n],
             &mut strain_rate[..n],
@@ -842,13 +908,14 @@ impl SphGranular {
             &mut mu[..n],
             &mut beta[..n],
             &mut stress[..n],
+            &mut near_wall[..],
         )
             .into_par_iter()
             .enumerate()
             .with_min_len(CHUNK)
             .for_each_init(
                 Pairs::default,
-                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out))| {
+                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out, near_out))| {
                     let model = self.model(kind[a]);
                     let rho_a = rho[a];
                     let material = &model.material;
@@ -869,6 +936,7 @@ impl SphGranular {
                     pairs.gradient_factors(&k);
                     let m = pairs.n;
                     let mut l = Matrix3::zeros();
+                    let mut near = false;
                     for ((((&b, &f), &dx), &dy), &dz) in pairs.idx[..m]
                         .iter()
                         .zip(&pairs.k[..m])
@@ -879,6 +947,7 @@ impl SphGranular {
                         let b = b as usize;
                         let aux_b = &aux[b];
                         let vb = if aux_b.wall {
+                            near = true;
                             {
                                 let w = walls[kind[b] as usize]
                                     .as_ref()
@@ -891,6 +960,7 @@ impl SphGranular {
                         let g = Vector3::new(dx * f, dy * f, dz * f);
                         add_velocity_gradient_term(&mut l, aux_b.vol, &(vb - va), &g);
                     }
+                    *near_out = near;
                     let strain = StrainRate::from_velocity_gradient(&l);
                     let p = material.eos().pressure(rho_a);
                     let (mu, beta) = material.friction().mu_and_beta(strain.trace, strain.norm);
@@ -935,6 +1005,7 @@ impl SphGranular {
             );
     }
 
+    #[inline(never)]
     fn pass_force(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
@@ -995,6 +1066,20 @@ impl SphGranular {
                 *o = Sym3::from_upper(&stress[i]).div(r * r);
             });
         let s_all = &s_guard[..na];
+        let near_wall = self.near_wall();
+        let near_wall = &near_wall[..];
+        // With one alpha for all types, Eq. 17's mean alpha is that alpha
+        // (0.5 (a + a) == a): the same viscosity for every pair.
+        let uniform_av = self
+            .uniform_alpha
+            .map(|al| ArtificialViscosity::from_mean_alpha(al, al, h));
+        let interior = InteriorForce {
+            vest,
+            mass,
+            rho,
+            aux,
+            s: s_all,
+        };
         f[..*nlocal]
             .par_iter_mut()
             .enumerate()
@@ -1028,9 +1113,25 @@ impl SphGranular {
                     t.zz += p_a;
                     t
                 });
-                let mut dist = SurfaceDistances::new(surfaces, xa);
                 pairs.gather_masked::<true>(nl.iter(a), mask_of(support, a), x, &xa, support2);
                 pairs.gradient_factors(&k);
+                if !near_wall.get(a).copied().unwrap_or(true) {
+                    // No wall neighbour (pass 2 found none in the same
+                    // support): the interior loop, the same operations.
+                    let acc = match uniform_av {
+                        Some(av) => interior.sum(pairs, a, |_| av),
+                        None => interior.sum(pairs, a, |b| {
+                            ArtificialViscosity::from_mean_alpha(
+                                alpha_a,
+                                alpha_of_type[kind[b] as usize],
+                                h,
+                            )
+                        }),
+                    };
+                    *out += acc * mass[a];
+                    return;
+                }
+                let mut dist = SurfaceDistances::new(surfaces, xa);
                 let n = pairs.n;
                 let Pairs {
                     idx,
@@ -1195,6 +1296,9 @@ impl Pair for SphGranular {
                     .map(|t| t.as_ref().map_or(0.0, |m| m.alpha)),
             )
             .collect();
+        let mut alphas = self.types.iter().flatten().map(|m| m.alpha);
+        let first = alphas.next();
+        self.uniform_alpha = first.filter(|&al| alphas.all(|b| b.to_bits() == al.to_bits()));
         // Every wall particle must lie on a registered wall surface.
         let n_walls = walls.regions.len() as u32;
         let orphan = (0..atoms.nlocal)
