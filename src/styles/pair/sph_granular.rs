@@ -677,7 +677,17 @@ impl InteriorForce<'_> {
         av: impl Fn(usize) -> ArtificialViscosity,
     ) -> Vector3<f64> {
         let n = pairs.n;
-        let (va, rho_a, c_a, s_a) = (self.vest[a], self.rho[a], self.aux[a].c, self.s[a]);
+        // All of one length, so that the bounds check of `vest[b]` covers
+        // the other arrays.
+        let na = self.vest.len();
+        let (vest, mass, rho, aux, s) = (
+            &self.vest[..na],
+            &self.mass[..na],
+            &self.rho[..na],
+            &self.aux[..na],
+            &self.s[..na],
+        );
+        let (va, rho_a, c_a, s_a) = (vest[a], rho[a], aux[a].c, s[a]);
         let mut acc = Vector3::zeros();
         for (((((&b, &dx), &dy), &dz), &r2), &f) in pairs.idx[..n]
             .iter()
@@ -688,11 +698,11 @@ impl InteriorForce<'_> {
             .zip(&pairs.k[..n])
         {
             let b = b as usize;
-            let v_ab = va - self.vest[b];
+            let v_ab = va - vest[b];
             let vr = v_ab.x * dx + v_ab.y * dy + v_ab.z * dz;
-            let pi = av(b).pi_branchless(c_a, self.aux[b].c, rho_a, self.rho[b], vr, r2);
+            let pi = av(b).pi_branchless(c_a, aux[b].c, rho_a, rho[b], vr, r2);
             let g = Vector3::new(dx * f, dy * f, dz * f);
-            acc += momentum_pair_term_sym(self.mass[b], &s_a, &self.s[b], pi, &g);
+            acc += momentum_pair_term_sym(mass[b], &s_a, &s[b], pi, &g);
         }
         acc
     }
