@@ -708,44 +708,6 @@ impl InteriorForce<'_> {
     }
 }
 
-/// Eq. 16, `grad v_a = sum_b V_b (v_b - v_a) (x) grad_a W_ab`, over the
-/// pairs of the atom at velocity `va` held in `pairs` (gradient factors in
-/// `pairs.k`), in their order, with `V_b = aux[b].vol`; a wall neighbour's
-/// velocity is `wall_velocity(b)` (Eq. 18). Also says whether a wall
-/// neighbour was met. `WALLS = false` (no wall type defined) compiles the
-/// wall test out.
-#[inline(always)]
-fn velocity_gradient_sum<const WALLS: bool>(
-    pairs: &Pairs,
-    aux: &[AtomAux],
-    vest: &[Vector3<f64>],
-    va: &Vector3<f64>,
-    mut wall_velocity: impl FnMut(usize) -> Vector3<f64>,
-) -> (Matrix3<f64>, bool) {
-    let m = pairs.n;
-    let mut l = Matrix3::zeros();
-    let mut near = false;
-    for ((((&b, &f), &dx), &dy), &dz) in pairs.idx[..m]
-        .iter()
-        .zip(&pairs.k[..m])
-        .zip(&pairs.dx[..m])
-        .zip(&pairs.dy[..m])
-        .zip(&pairs.dz[..m])
-    {
-        let b = b as usize;
-        let aux_b = &aux[b];
-        let vb = if WALLS && aux_b.wall {
-            near = true;
-            wall_velocity(b)
-        } else {
-            vest[b]
-        };
-        let g = Vector3::new(dx * f, dy * f, dz * f);
-        add_velocity_gradient_term(&mut l, aux_b.vol, &(vb - va), &g);
-    }
-    (l, near)
-}
-
 impl SphGranular {
     /// The wall surfaces by index, resolved once per pass.
     fn surfaces<'a>(
@@ -947,7 +909,6 @@ impl SphGranular {
         let aux = &aux[..na];
         let support = self.support();
         let support = &support[..];
-        let any_walls = walls.iter().any(Option::is_some);
         let mut near_wall = self.near_wall();
         near_wall.resize(n, true);
         (
@@ -980,19 +941,35 @@ impl SphGranular {
                     }
                     let xa = x[a];
                     let va = vest[a];
+                    let mut dist = SurfaceDistances::new(surfaces, xa);
                     pairs.gather_masked::<true>(nl.iter(a), mask_of(support, a), x, &xa, support2);
                     pairs.gradient_factors(&k);
-                    let (l, near) = if any_walls {
-                        let mut dist = SurfaceDistances::new(surfaces, xa);
-                        velocity_gradient_sum::<true>(pairs, aux, vest, &va, |b| {
-                            let w = walls[kind[b] as usize]
-                                .as_ref()
-                                .expect("a wall particle has a wall type");
-                            w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b])
-                        })
-                    } else {
-                        velocity_gradient_sum::<false>(pairs, aux, vest, &va, |b| vest[b])
-                    };
+                    let m = pairs.n;
+                    let mut l = Matrix3::zeros();
+                    let mut near = false;
+                    for ((((&b, &f), &dx), &dy), &dz) in pairs.idx[..m]
+                        .iter()
+                        .zip(&pairs.k[..m])
+                        .zip(&pairs.dx[..m])
+                        .zip(&pairs.dy[..m])
+                        .zip(&pairs.dz[..m])
+                    {
+                        let b = b as usize;
+                        let aux_b = &aux[b];
+                        let vb = if aux_b.wall {
+                            near = true;
+                            {
+                                let w = walls[kind[b] as usize]
+                                    .as_ref()
+                                    .expect("a wall particle has a wall type");
+                                w.velocity_seen(&va, &wall_vel[b], dist.get(wall[b]), wall_dist[b])
+                            }
+                        } else {
+                            vest[b]
+                        };
+                        let g = Vector3::new(dx * f, dy * f, dz * f);
+                        add_velocity_gradient_term(&mut l, aux_b.vol, &(vb - va), &g);
+                    }
                     *near_out = near;
                     let strain = StrainRate::from_velocity_gradient(&l);
                     let p = material.eos().pressure(rho_a);
