@@ -15,8 +15,13 @@ const COEFFS: &str = "pair_style sph/granular 0.012\n\
 /// A periodic box of 6^3 particles with random velocities of up to 0.2 m/s
 /// per component (a 3% lattice jitter makes the pressure field uneven).
 fn periodic_box(seed: u64) -> talus::simulation::Simulation {
+    periodic_box_with_types(seed, 1)
+}
+
+/// [`periodic_box`] in a box with `ntypes` atom types (all atoms type 1).
+fn periodic_box_with_types(seed: u64, ntypes: usize) -> talus::simulation::Simulation {
     let l = 6.0 * DX;
-    let (mut sim, _) = new_sim([0.0; 3], [l; 3], 3, [[P, P]; 3], 1);
+    let (mut sim, _) = new_sim([0.0; 3], [l; 3], 3, [[P, P]; 3], ntypes);
     add_lattice(&mut sim, [0.0; 3], [l; 3], DX, 1, RHO0, "all");
     let mut rng = Lcg(seed);
     let a = &mut sim.system.atoms;
@@ -151,4 +156,40 @@ fn one_and_two_threads_give_bitwise_identical_positions_after_500_steps() {
         one.0 == two.0,
         "positions or velocities differ between 1 and 2 threads"
     );
+}
+
+#[test]
+fn one_alpha_for_all_types_is_the_per_pair_mean_bit_for_bit() {
+    // pair sph/granular takes one viscosity for every pair when all types
+    // with coefficients share alpha, else the mean of the two types' alphas
+    // per pair. A second type with another alpha but no atoms forces the
+    // per-pair form without changing the physics (every pair is 1-1, mean
+    // 0.5 (a + a) = a exactly): the states must agree bit for bit.
+    let run = |extra: &str| {
+        let mut sim = periodic_box_with_types(7, 2);
+        script(
+            &mut sim,
+            &format!("{COEFFS}{extra}fix 1 all sph/granular\nfix 2 all dt/sph\nrun 200 post no\n"),
+        )
+        .unwrap();
+        let a = &sim.system.atoms;
+        let mut by_tag: Vec<(i64, [u64; 3], [u64; 3], u64)> = (0..a.nlocal)
+            .map(|i| {
+                (
+                    a.tag[i],
+                    a.x[i].map(f64::to_bits).into(),
+                    a.v[i].map(f64::to_bits).into(),
+                    a.rho[i].to_bits(),
+                )
+            })
+            .collect();
+        by_tag.sort();
+        by_tag
+    };
+    let uniform = run("");
+    let mixed = run("pair_coeff 2 2 alpha 0.01\n");
+    // The viscosity matters here (so the comparison could fail).
+    let other = run("pair_coeff 1 1 alpha 0.01\n");
+    assert!(other != uniform, "alpha has no effect on the state");
+    assert!(uniform == mixed, "the one-alpha shortcut changed the state");
 }

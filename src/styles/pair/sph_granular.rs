@@ -1405,3 +1405,86 @@ fn keyword_choice<T: Copy>(
         .map(|&(_, value)| value)
         .ok_or_else(|| ArgError::new(v, format!("unknown {what} '{word}'")).expected(expected))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::momentum_pair_term;
+
+    /// A small deterministic generator in [0, 1).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn interior_force_sum_is_eq15_of_the_reference_functions_bit_for_bit() {
+        // Pass 3's interior loop against a plain sum of the reference
+        // Eq. 15 term (Matrix3 form, momentum_pair_term), Eq. 17 (pi_ab) and
+        // the kernel gradient (grad_w), in list order: the same operations,
+        // so the same bits. Atom 0 and 40 neighbours scattered up to 2.6 h
+        // away (some outside the support, some receding), random states.
+        let h = 0.012;
+        let k = CubicSpline::new(h, Dimension::Three).unwrap();
+        let mut st = 42u64;
+        let mut r = || uniform(&mut st);
+        let n = 41;
+        let x: Vec<Vector3<f64>> = (0..n)
+            .map(|i| {
+                let s = if i == 0 { 0.0 } else { 1.5 * h };
+                Vector3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 2.0 * s
+            })
+            .collect();
+        let v: Vec<Vector3<f64>> = (0..n)
+            .map(|_| Vector3::new(r() - 0.5, r() - 0.5, r() - 0.5))
+            .collect();
+        let mass: Vec<f64> = (0..n).map(|_| 1e-3 * (1.0 + r())).collect();
+        let rho: Vec<f64> = (0..n).map(|_| 1500.0 + 100.0 * r()).collect();
+        let c: Vec<f64> = (0..n).map(|_| 5.0 + 10.0 * r()).collect();
+        let sigma: Vec<Matrix3<f64>> = (0..n)
+            .map(|_| {
+                let m = Matrix3::from_fn(|_, _| 2e3 * (r() - 0.5));
+                m + m.transpose()
+            })
+            .collect();
+        let aux: Vec<AtomAux> = (0..n)
+            .map(|i| AtomAux {
+                vol: mass[i] / rho[i],
+                c: c[i],
+                wall: false,
+            })
+            .collect();
+        let s: Vec<Sym3> = (0..n)
+            .map(|i| Sym3::from_upper(&sigma[i]).div(rho[i] * rho[i]))
+            .collect();
+        let list: Vec<u32> = (1..n as u32).collect();
+        let mut pairs = Pairs::default();
+        pairs.gather::<true>(&list, &x, &x[0], support2(&k));
+        pairs.gradient_factors(&k);
+        assert!(pairs.n > 10 && pairs.n < list.len(), "{} pairs", pairs.n);
+        let av = ArtificialViscosity::new(DEFAULT_ALPHA, h).unwrap();
+        let interior = InteriorForce {
+            vest: &v,
+            mass: &mass,
+            rho: &rho,
+            aux: &aux,
+            s: &s,
+        };
+        let fast = interior.sum(&pairs, 0, |_| av);
+        let mut reference = Vector3::zeros();
+        for &b in &list {
+            let b = b as usize;
+            let r_ab = x[0] - x[b];
+            if r_ab.norm_squared() >= support2(&k) {
+                continue;
+            }
+            let g = k.grad_w(&r_ab, r_ab.norm());
+            let pi = av.pi_ab(c[0], c[b], rho[0], rho[b], &(v[0] - v[b]), &r_ab);
+            reference += momentum_pair_term(mass[b], &sigma[0], rho[0], &sigma[b], rho[b], pi, &g);
+        }
+        assert!(reference.norm() > 0.0);
+        assert_eq!(fast.map(f64::to_bits), reference.map(f64::to_bits));
+    }
+}
