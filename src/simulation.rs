@@ -1,6 +1,8 @@
 //! The simulation: owns all state, reads scripts and dispatches each command
 //! to its handler in `crate::commands`.
 
+use crate::comm::Timeout;
+use crate::commands::region_motion::RegionMotion;
 use crate::commands::restart::RestartSettings;
 use crate::commands::{self, args::Args};
 use crate::input::diagnostics::{ChainFrame, Diagnostic, Result};
@@ -14,6 +16,7 @@ use crate::input::{evaluate, suggest};
 use crate::output::console::Console;
 use crate::run::Engine;
 use crate::system::System;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -57,7 +60,14 @@ pub struct Simulation {
     pub rngs: FormulaRngs,
     /// `restart` settings and what restart files store besides the system.
     pub restart: RestartSettings,
+    /// The variables of dynamic regions (`region ... move/rotate`), by
+    /// region ID, evaluated before every step of a run.
+    pub region_motions: BTreeMap<String, RegionMotion>,
 }
+
+/// How long a rank whose command failed waits for the other ranks to reach
+/// the agreement on the outcome before it reports and aborts the job.
+pub const AGREE_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
 
 impl Simulation {
     /// A fresh simulation writing to `console`.
@@ -76,6 +86,7 @@ impl Simulation {
             execute_depth: 0,
             rngs: FormulaRngs::new(0),
             restart: RestartSettings::default(),
+            region_motions: BTreeMap::new(),
         };
         sim.engine.comm = crate::comm::world_comm([None; 3]);
         sim
@@ -90,7 +101,9 @@ impl Simulation {
     /// it after every command, in the same order): if any rank failed, all
     /// return an error. Rank 0 returns the one to show: that of the lowest
     /// rank with a first-hand error, named by its rank unless every rank
-    /// failed alike; the other ranks return a secondary error.
+    /// failed alike; the other ranks return a secondary error. A rank that
+    /// failed alone while the others wait in a collective of the command
+    /// prints its error and aborts the job after [`AGREE_WAIT`].
     pub fn agree(&mut self, result: Result<()>) -> Result<()> {
         let (rank, size) = self.rank_size();
         if size == 1 {
@@ -101,7 +114,20 @@ impl Simulation {
             Err(e) if e.secondary => 1.0,
             Err(_) => 2.0,
         };
-        let statuses = self.engine.comm.allgather(&[status]);
+        // A rank that failed on its own waits a bounded time: the others may
+        // be inside a collective of the same command that it skipped.
+        let report = || {
+            if let Err(e) = &result {
+                let mut e = self.with_chain(e.clone());
+                e.rank = Some(rank as i32);
+                eprintln!("{e}");
+            }
+        };
+        let timeout = (status == 2.0).then_some(Timeout {
+            limit: AGREE_WAIT,
+            report: &report,
+        });
+        let statuses = self.engine.comm.agree_statuses(status, timeout);
         if statuses.iter().all(|&s| s == 0.0) {
             return result;
         }
