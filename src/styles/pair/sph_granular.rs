@@ -147,6 +147,9 @@ pub struct SphGranular {
     alpha_of_type: Vec<f64>,
     /// The elastoplastic parameters of each type by type number.
     shear_of_type: Vec<Option<RigidRegime>>,
+    /// The artificial-viscosity coefficient shared by all types with
+    /// coefficients, if they share one.
+    uniform_alpha: Option<f64>,
     /// The hourglass coefficient of each type by type number.
     hourglass_of_type: Vec<f64>,
     scratch: Scratch,
@@ -169,6 +172,7 @@ impl SphGranular {
             wall_of_type: Vec::new(),
             alpha_of_type: Vec::new(),
             shear_of_type: Vec::new(),
+            uniform_alpha: None,
             hourglass_of_type: Vec::new(),
             scratch: Scratch::default(),
         })
@@ -472,6 +476,9 @@ struct Scratch {
     /// Pass 3: `sigma/rho^2` of every atom (Eq. 15), freed at the end of
     /// the pass.
     s: Mutex<Vec<Sym3>>,
+    /// Per local atom: whether pass 2 met a wall particle among its
+    /// neighbours within the support (pass 3 then takes the general loop).
+    near_wall: Mutex<Vec<bool>>,
 }
 
 impl Clone for Scratch {
@@ -667,6 +674,62 @@ impl Pairs {
     }
 }
 
+/// What Eq. 15 reads of the neighbours of an interior atom whose support
+/// holds no wall particle (pass 3's common case).
+struct InteriorForce<'a> {
+    vest: &'a [Vector3<f64>],
+    mass: &'a [f64],
+    rho: &'a [f64],
+    aux: &'a [AtomAux],
+    /// `sigma/rho^2` per atom.
+    s: &'a [Sym3],
+}
+
+impl InteriorForce<'_> {
+    /// `sum_b m_b (s_a + s_b - Pi_ab I) . grad_a W_ab` (Eqs. 15, 17) over
+    /// the pairs of atom `a` held in `pairs` (gradient factors in
+    /// `pairs.k`), in their order, with the viscosity `av(b)` of each pair:
+    /// the operations of pass 3's general loop for interior pairs, without
+    /// its wall branch.
+    #[inline(always)]
+    fn sum(
+        &self,
+        pairs: &Pairs,
+        a: usize,
+        av: impl Fn(usize) -> ArtificialViscosity,
+    ) -> Vector3<f64> {
+        let n = pairs.n;
+        // All of one length, so that the bounds check of `vest[b]` covers
+        // the other arrays.
+        let na = self.vest.len();
+        let (vest, mass, rho, aux, s) = (
+            &self.vest[..na],
+            &self.mass[..na],
+            &self.rho[..na],
+            &self.aux[..na],
+            &self.s[..na],
+        );
+        let (va, rho_a, c_a, s_a) = (vest[a], rho[a], aux[a].c, s[a]);
+        let mut acc = Vector3::zeros();
+        for (((((&b, &dx), &dy), &dz), &r2), &f) in pairs.idx[..n]
+            .iter()
+            .zip(&pairs.dx[..n])
+            .zip(&pairs.dy[..n])
+            .zip(&pairs.dz[..n])
+            .zip(&pairs.r2[..n])
+            .zip(&pairs.k[..n])
+        {
+            let b = b as usize;
+            let v_ab = va - vest[b];
+            let vr = v_ab.x * dx + v_ab.y * dy + v_ab.z * dz;
+            let pi = av(b).pi_branchless(c_a, aux[b].c, rho_a, rho[b], vr, r2);
+            let g = Vector3::new(dx * f, dy * f, dz * f);
+            acc += momentum_pair_term_sym(mass[b], &s_a, &s[b], pi, &g);
+        }
+        acc
+    }
+}
+
 impl SphGranular {
     /// The wall surfaces by index, resolved once per pass.
     fn surfaces<'a>(
@@ -697,6 +760,14 @@ impl SphGranular {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    /// The near-wall flags of pass 2, locked for one pass.
+    fn near_wall(&self) -> std::sync::MutexGuard<'_, Vec<bool>> {
+        self.scratch
+            .near_wall
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
     /// The support masks of pass 0, locked for one pass.
     fn support(&self) -> std::sync::MutexGuard<'_, Vec<u128>> {
         self.scratch
@@ -705,6 +776,7 @@ impl SphGranular {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
+    #[inline(never)]
     fn pass_density_sum(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
@@ -740,6 +812,7 @@ impl SphGranular {
             });
     }
 
+    #[inline(never)]
     fn pass_shepard(&self, ctx: &mut PairContext) -> Result<(), RunError> {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
@@ -801,6 +874,7 @@ impl SphGranular {
         }
     }
 
+    #[inline(never)]
     fn pass_stress(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let dt = ctx.dt;
@@ -858,6 +932,8 @@ impl SphGranular {
         let aux = &aux[..na];
         let support = self.support();
         let support = &support[..];
+        let mut near_wall = self.near_wall();
+        near_wall.resize(n, true);
         (
             &mut strain[..n],
             &mut strain_rate[..n],
@@ -865,6 +941,7 @@ impl SphGranular {
             &mut mu[..n],
             &mut beta[..n],
             &mut stress[..n],
+            &mut near_wall[..],
             &mut vgrad[..n],
         )
             .into_par_iter()
@@ -872,7 +949,7 @@ impl SphGranular {
             .with_min_len(CHUNK)
             .for_each_init(
                 Pairs::default,
-                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out, l_out))| {
+                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out, near_out, l_out))| {
                     let model = self.model(kind[a]);
                     let rho_a = rho[a];
                     let material = &model.material;
@@ -894,6 +971,7 @@ impl SphGranular {
                     pairs.gradient_factors(&k);
                     let m = pairs.n;
                     let mut l = Matrix3::zeros();
+                    let mut near = false;
                     for ((((&b, &f), &dx), &dy), &dz) in pairs.idx[..m]
                         .iter()
                         .zip(&pairs.k[..m])
@@ -904,6 +982,7 @@ impl SphGranular {
                         let b = b as usize;
                         let aux_b = &aux[b];
                         let vb = if aux_b.wall {
+                            near = true;
                             {
                                 let w = walls[kind[b] as usize]
                                     .as_ref()
@@ -916,6 +995,7 @@ impl SphGranular {
                         let g = Vector3::new(dx * f, dy * f, dz * f);
                         add_velocity_gradient_term(&mut l, aux_b.vol, &(vb - va), &g);
                     }
+                    *near_out = near;
                     let strain = StrainRate::from_velocity_gradient(&l);
                     let p = material.eos().pressure(rho_a);
                     let (mu, beta) = material.friction().mu_and_beta(strain.trace, strain.norm);
@@ -961,6 +1041,7 @@ impl SphGranular {
             );
     }
 
+    #[inline(never)]
     fn pass_force(&self, ctx: &mut PairContext) {
         let k = self.kernel.expect("init");
         let nl = ctx.neighbors;
@@ -1024,6 +1105,20 @@ impl SphGranular {
                 *o = Sym3::from_upper(&stress[i]).div(r * r);
             });
         let s_all = &s_guard[..na];
+        let near_wall = self.near_wall();
+        let near_wall = &near_wall[..];
+        // With one alpha for all types, Eq. 17's mean alpha is that alpha
+        // (0.5 (a + a) == a): the same viscosity for every pair.
+        let uniform_av = self
+            .uniform_alpha
+            .map(|al| ArtificialViscosity::from_mean_alpha(al, al, h));
+        let interior = InteriorForce {
+            vest,
+            mass,
+            rho,
+            aux,
+            s: s_all,
+        };
         f[..*nlocal]
             .par_iter_mut()
             .enumerate()
@@ -1057,9 +1152,27 @@ impl SphGranular {
                     t.zz += p_a;
                     t
                 });
-                let mut dist = SurfaceDistances::new(surfaces, xa);
                 pairs.gather_masked::<true>(nl.iter(a), mask_of(support, a), x, &xa, support2);
                 pairs.gradient_factors(&k);
+                if !hourglass_on && !near_wall.get(a).copied().unwrap_or(true) {
+                    // No wall neighbour (pass 2 found none in the same
+                    // support): the interior loop, the same operations
+                    // (without the hourglass control, which only the
+                    // general loop below has).
+                    let acc = match uniform_av {
+                        Some(av) => interior.sum(pairs, a, |_| av),
+                        None => interior.sum(pairs, a, |b| {
+                            ArtificialViscosity::from_mean_alpha(
+                                alpha_a,
+                                alpha_of_type[kind[b] as usize],
+                                h,
+                            )
+                        }),
+                    };
+                    *out += acc * mass[a];
+                    return;
+                }
+                let mut dist = SurfaceDistances::new(surfaces, xa);
                 let n = pairs.n;
                 let Pairs {
                     idx,
@@ -1244,6 +1357,9 @@ impl Pair for SphGranular {
                     .map(|t| t.as_ref().map_or(0.0, |m| m.alpha)),
             )
             .collect();
+        let mut alphas = self.types.iter().flatten().map(|m| m.alpha);
+        let first = alphas.next();
+        self.uniform_alpha = first.filter(|&al| alphas.all(|b| b.to_bits() == al.to_bits()));
         // Every wall particle must lie on a registered wall surface.
         let n_walls = walls.regions.len() as u32;
         let orphan = (0..atoms.nlocal)
@@ -1342,4 +1458,87 @@ fn keyword_choice<T: Copy>(
         .find(|(name, _)| *name == word)
         .map(|&(_, value)| value)
         .ok_or_else(|| ArgError::new(v, format!("unknown {what} '{word}'")).expected(expected))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::momentum_pair_term;
+
+    /// A small deterministic generator in [0, 1).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn interior_force_sum_is_eq15_of_the_reference_functions_bit_for_bit() {
+        // Pass 3's interior loop against a plain sum of the reference
+        // Eq. 15 term (Matrix3 form, momentum_pair_term), Eq. 17 (pi_ab) and
+        // the kernel gradient (grad_w), in list order: the same operations,
+        // so the same bits. Atom 0 and 40 neighbours scattered up to 2.6 h
+        // away (some outside the support, some receding), random states.
+        let h = 0.012;
+        let k = CubicSpline::new(h, Dimension::Three).unwrap();
+        let mut st = 42u64;
+        let mut r = || uniform(&mut st);
+        let n = 41;
+        let x: Vec<Vector3<f64>> = (0..n)
+            .map(|i| {
+                let s = if i == 0 { 0.0 } else { 1.5 * h };
+                Vector3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 2.0 * s
+            })
+            .collect();
+        let v: Vec<Vector3<f64>> = (0..n)
+            .map(|_| Vector3::new(r() - 0.5, r() - 0.5, r() - 0.5))
+            .collect();
+        let mass: Vec<f64> = (0..n).map(|_| 1e-3 * (1.0 + r())).collect();
+        let rho: Vec<f64> = (0..n).map(|_| 1500.0 + 100.0 * r()).collect();
+        let c: Vec<f64> = (0..n).map(|_| 5.0 + 10.0 * r()).collect();
+        let sigma: Vec<Matrix3<f64>> = (0..n)
+            .map(|_| {
+                let m = Matrix3::from_fn(|_, _| 2e3 * (r() - 0.5));
+                m + m.transpose()
+            })
+            .collect();
+        let aux: Vec<AtomAux> = (0..n)
+            .map(|i| AtomAux {
+                vol: mass[i] / rho[i],
+                c: c[i],
+                wall: false,
+            })
+            .collect();
+        let s: Vec<Sym3> = (0..n)
+            .map(|i| Sym3::from_upper(&sigma[i]).div(rho[i] * rho[i]))
+            .collect();
+        let list: Vec<u32> = (1..n as u32).collect();
+        let mut pairs = Pairs::default();
+        pairs.gather::<true>(&list, &x, &x[0], support2(&k));
+        pairs.gradient_factors(&k);
+        assert!(pairs.n > 10 && pairs.n < list.len(), "{} pairs", pairs.n);
+        let av = ArtificialViscosity::new(DEFAULT_ALPHA, h).unwrap();
+        let interior = InteriorForce {
+            vest: &v,
+            mass: &mass,
+            rho: &rho,
+            aux: &aux,
+            s: &s,
+        };
+        let fast = interior.sum(&pairs, 0, |_| av);
+        let mut reference = Vector3::zeros();
+        for &b in &list {
+            let b = b as usize;
+            let r_ab = x[0] - x[b];
+            if r_ab.norm_squared() >= support2(&k) {
+                continue;
+            }
+            let g = k.grad_w(&r_ab, r_ab.norm());
+            let pi = av.pi_ab(c[0], c[b], rho[0], rho[b], &(v[0] - v[b]), &r_ab);
+            reference += momentum_pair_term(mass[b], &sigma[0], rho[0], &sigma[b], rho[b], pi, &g);
+        }
+        assert!(reference.norm() > 0.0);
+        assert_eq!(fast.map(f64::to_bits), reference.map(f64::to_bits));
+    }
 }
