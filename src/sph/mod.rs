@@ -50,4 +50,4 @@ pub use timestep::{
     effective_viscosity, TimestepLimits, COURANT_FACTOR, FORCE_FACTOR, VISCOUS_FACTOR,
 };
 pub use viscosity::{ArtificialViscosity, DEFAULT_ALPHA, PAIR_REGULARISER};
-pub use wall::{wall_velocity, Wall, WallPairRule, WallStressMode, DEFAULT_CHI_MAX};
+pub use wall::{wall_velocity, Wall, WallPairRule, WallPressure, WallStressMode, DEFAULT_CHI_MAX};

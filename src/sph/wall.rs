@@ -112,16 +112,44 @@ pub fn cap_tangential_traction(
     Sym3::from_upper(&(m + change + change.transpose()))
 }
 
+/// Which pressure a wall particle presents in the frictional (slip,
+/// weighted) stress an interior particle sees (`docs/theory.md`, 3.4,
+/// "Wall pressure").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallPressure {
+    /// The wall EOS at the wall particle's own density (the default): zero
+    /// where the wall layer is under-dense, as its top layers are.
+    Own,
+    /// `max(p_b, p_a)`: at least the pressure of the interior particle it
+    /// faces, the normal stress a no-slip (mirror) wall presents, so the
+    /// pressure field does not drop at the wall surface.
+    Mirror,
+}
+
+impl WallPressure {
+    /// The pressure wall particle `b` (own EOS pressure `p_b`) presents to
+    /// interior particle `a` (pressure `p_a`).
+    #[inline]
+    pub fn seen(self, p_b: f64, p_a: f64) -> f64 {
+        match self {
+            WallPressure::Own => p_b,
+            WallPressure::Mirror => p_b.max(p_a),
+        }
+    }
+}
+
 /// A wall: its stress mode, the material it presents (wall EOS with lower
 /// `rho0`, wall friction law `mu_b`, see [`Material::for_wall`]),
-/// `chi_max` and the wall-pair rule ([`WallPairRule::Sum`] unless
-/// [`Wall::with_pair_rule`] says otherwise).
+/// `chi_max`, the wall-pair rule ([`WallPairRule::Sum`] unless
+/// [`Wall::with_pair_rule`] says otherwise) and the wall pressure
+/// ([`WallPressure::Own`] unless [`Wall::with_pressure`] says otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wall {
     mode: WallStressMode,
     material: Material,
     chi_max: f64,
     pair_rule: WallPairRule,
+    pressure: WallPressure,
 }
 
 impl Wall {
@@ -144,7 +172,18 @@ impl Wall {
             material,
             chi_max,
             pair_rule: WallPairRule::Sum,
+            pressure: WallPressure::Own,
         })
+    }
+
+    /// The same wall with another wall-pressure rule.
+    pub fn with_pressure(self, pressure: WallPressure) -> Self {
+        Self { pressure, ..self }
+    }
+
+    /// The wall-pressure rule.
+    pub fn pressure(&self) -> WallPressure {
+        self.pressure
     }
 
     /// The same wall with another wall-pair rule.
@@ -609,6 +648,22 @@ mod tests {
             (side, s_b)
         );
         assert_eq!(w.interior_side_sym(&side, 900.0, &shear(2.0), &d), side);
+    }
+
+    #[test]
+    fn wall_pressure_rules() {
+        // Own: the wall EOS value, even 0 under a loaded grain; mirror: at
+        // least the grain's pressure, the wall's own where it is larger.
+        assert_eq!(WallPressure::Own.seen(0.0, 1800.0), 0.0);
+        assert_eq!(WallPressure::Mirror.seen(0.0, 1800.0), 1800.0);
+        assert_eq!(WallPressure::Mirror.seen(2500.0, 1800.0), 2500.0);
+        assert_eq!(WallPressure::Mirror.seen(40.0, 0.0), 40.0);
+        let w = wall(WallStressMode::FrictionalSlip);
+        assert_eq!(w.pressure(), WallPressure::Own);
+        assert_eq!(
+            w.with_pressure(WallPressure::Mirror).pressure(),
+            WallPressure::Mirror
+        );
     }
 
     #[test]

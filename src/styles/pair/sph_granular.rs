@@ -39,8 +39,8 @@ use crate::sph::{
     add_velocity_gradient_term, default_epsilon, elastoplastic_stress, flowing, granular_stress,
     momentum_pair_term_sym, shepard_density_from_sum, summation_density, ArtificialViscosity,
     CubicSpline, Dimension, FrictionLaw, GranularEos, Kernel, Material, StrainRate, Sym3,
-    TimestepLimits, Wall, WallPairRule, WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX,
-    DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
+    TimestepLimits, Wall, WallPairRule, WallPressure, WallStressMode, DEFAULT_ALPHA,
+    DEFAULT_CHI_MAX, DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
 };
 use crate::sph::{RigidRegime, DEFAULT_RIGID_STEPS};
 use crate::system::atoms::Atoms;
@@ -103,6 +103,9 @@ pub struct TypeCoeffs {
     /// `wall_pair wall|sum` (default sum): the stresses of interior-wall
     /// pairs in Eq. 15.
     pub wall_pair: Option<WallPairRule>,
+    /// `wall_pressure own|mirror` (default own): the pressure a wall
+    /// particle presents in its frictional stress.
+    pub wall_pressure: Option<WallPressure>,
     /// `stress_law viscous|elastoplastic` (default viscous, Eq. 2):
     /// `true` for the stress with memory.
     pub elastoplastic: Option<bool>,
@@ -255,7 +258,8 @@ impl SphGranular {
         };
         let wall = Wall::new(mode, wall_material, c.chi_max.unwrap_or(DEFAULT_CHI_MAX))
             .map_err(err)?
-            .with_pair_rule(c.wall_pair.unwrap_or(WallPairRule::Sum));
+            .with_pair_rule(c.wall_pair.unwrap_or(WallPairRule::Sum))
+            .with_pressure(c.wall_pressure.unwrap_or(WallPressure::Own));
         Ok(TypeModel {
             material: wall_material,
             wall: Some(wall),
@@ -350,6 +354,15 @@ impl SphGranular {
                         "sum, wall or tangential",
                     )?)
                 }
+                "wall_pressure" => {
+                    c.wall_pressure = Some(keyword_choice(
+                        args,
+                        v,
+                        "wall pressure",
+                        &[("own", WallPressure::Own), ("mirror", WallPressure::Mirror)],
+                        "own or mirror",
+                    )?)
+                }
                 "mode" => {
                     c.mode = Some(match args.get(v).copied() {
                         Some("noslip") => ModeSpec::NoSlip,
@@ -381,7 +394,7 @@ impl SphGranular {
                 )
                 .expected(
                     "rho0 kappa gamma mu_s mu_p dstar cohesion eta dilatancy alpha eps wall mu_b \
-                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair stress_law shear rigid_steps hourglass",
+                         mu_b_p dstar_b mode rho0_factor chi_max wall_pair wall_pressure stress_law shear rigid_steps hourglass",
                 )),
             }
             i += 2;
@@ -1205,16 +1218,13 @@ impl SphGranular {
                             };
                             side = (tb, sigma_aw.div(rho_a * rho_a));
                         }
+                        // docs/theory.md 3.4, "Wall pressure".
+                        let p_b = w.pressure().seen(pressure[b], p_a);
                         let sigma_b = match &tau_a {
-                            None => w.stress_seen_sym(&sigma_a, pressure[b], &strain_a, &d_a),
-                            Some(t) => w.stress_seen_projected_sym(
-                                &sigma_a,
-                                t,
-                                pressure[b],
-                                &strain_a,
-                                &d_a,
-                                gdt,
-                            ),
+                            None => w.stress_seen_sym(&sigma_a, p_b, &strain_a, &d_a),
+                            Some(t) => {
+                                w.stress_seen_projected_sym(&sigma_a, t, p_b, &strain_a, &d_a, gdt)
+                            }
                         };
                         let (d, n) = dist.hit(wall[b]);
                         let vb = w.velocity_seen(&va, &wall_vel[b], d, wall_dist[b]);
