@@ -10,6 +10,8 @@
 //!   each list sorted by tag so that gather loops sum in the same order for any
 //!   thread or rank count (see `docs/architecture.md`, "The step"), plus the
 //!   skin/2 displacement test that decides a rebuild.
+//! - [`near`]: the entries of a Verlet list closer than the cutoff for the
+//!   current positions, picked once per force evaluation.
 //! - [`policy`]: the LAMMPS `neigh_modify every/delay/check/once` policy.
 //! - [`sort`]: a spatial (Morton) permutation of local atoms for cache
 //!   locality, and its in-place application to SoA arrays.
@@ -19,6 +21,7 @@
 
 pub mod bins;
 pub mod error;
+pub mod near;
 pub mod policy;
 pub mod sort;
 pub mod verlet;
@@ -28,6 +31,7 @@ mod testutil;
 
 pub use bins::{CellBins, Grid, Stencil};
 pub use error::NeighborError;
+pub use near::NearList;
 pub use policy::RebuildPolicy;
 pub use sort::{apply_permutation, SpatialSort};
 pub use verlet::NeighborList;

@@ -26,7 +26,7 @@ use super::thermo::{self, ThermoStyle, ThermoValues};
 use super::threads::ensure_global_pool;
 use super::{RunError, WallTable};
 use crate::comm::{Comm, Fields, ReduceOp, SerialComm};
-use crate::neighbor::{NeighborList, RebuildPolicy, SpatialSort};
+use crate::neighbor::{NearList, NeighborList, RebuildPolicy, SpatialSort};
 use crate::output::console::Console;
 use crate::system::atoms::Atoms;
 use crate::system::domain::{Boundary, Domain};
@@ -140,6 +140,10 @@ pub struct Engine {
     /// there (LAMMPS `Neighbor::decide`, restart check).
     pub reneighbor_every: Vec<u64>,
     list: NeighborList,
+    /// The neighbours within the pair style's cutoff, for pair styles that
+    /// ask for them ([`Pair::near_cutoff`]), rebuilt at every force
+    /// evaluation.
+    near: NearList,
     sorter: SpatialSort,
     steps_since_build: u64,
     last_sort: Option<u64>,
@@ -166,6 +170,7 @@ impl Default for Engine {
             dumps: Vec::new(),
             reneighbor_every: Vec::new(),
             list: NeighborList::new(),
+            near: NearList::new(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
             last_sort: None,
@@ -534,10 +539,19 @@ impl Engine {
         let Some(pair) = self.pair.as_deref() else {
             return Ok(());
         };
+        match pair.near_cutoff() {
+            Some(cutoff) => {
+                let t = Instant::now();
+                self.near.build(&self.list, &system.atoms.x, cutoff);
+                lap(&mut self.timers.pair, t);
+            }
+            None => self.near.invalidate(),
+        }
         for k in 0..pair.passes() {
             let mut ctx = PairContext {
                 atoms: &mut system.atoms,
                 neighbors: &self.list,
+                near: &self.near,
                 regions: &system.regions,
                 walls: &self.walls,
                 dimension: system.dimension,

@@ -2,7 +2,7 @@
 
 use super::{ArgError, RunError, WallTable};
 use crate::comm::Fields;
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NearList, NeighborList};
 use crate::sph::TimestepLimits;
 use crate::system::atoms::Atoms;
 use crate::system::region::Region;
@@ -17,6 +17,9 @@ pub struct PairContext<'a> {
     pub atoms: &'a mut Atoms,
     /// Neighbours of each local atom (indices into `atoms`), sorted by tag.
     pub neighbors: &'a NeighborList,
+    /// The neighbours within [`Pair::near_cutoff`] for the current
+    /// positions (built only for styles that ask for it).
+    pub near: &'a NearList,
     /// The regions by ID, in their current motion.
     pub regions: &'a BTreeMap<String, Box<dyn Region>>,
     /// Wall surfaces by index (`atoms.wall - 1`).
@@ -112,6 +115,12 @@ pub trait Pair: Send + Sync {
     /// bit of `groupbit`, from the fields of the last force evaluation.
     fn timestep_limits(&self, _atoms: &Atoms, _groupbit: u32) -> TimestepLimits {
         TimestepLimits::UNLIMITED
+    }
+
+    /// The cutoff of the [`PairContext::near`] list the passes read, if
+    /// any: the engine builds it once per force evaluation (default: none).
+    fn near_cutoff(&self) -> Option<f64> {
+        None
     }
 
     /// As a sub-style of `pair_style hybrid`: compute only the type pairs

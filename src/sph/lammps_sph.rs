@@ -38,15 +38,51 @@ fn lucy_norm(dim: usize) -> f64 {
 /// `-12 n_d (h - r)^2 / h^(d + 4)`.
 #[inline]
 pub fn lucy_dw_over_r(r: f64, h: f64, dim: usize) -> f64 {
-    let t = h - r;
-    let ih = 1.0 / h;
-    let ih2 = ih * ih;
-    let scale = if dim == 3 {
-        ih2 * ih2 * ih2 * ih
-    } else {
-        ih2 * ih2 * ih2
+    LucyGrad::new(h, dim).at(r)
+}
+
+/// [`lucy_dw_over_r`] with the factors of one cutoff computed once (the
+/// same operations in the same order, so the same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LucyGrad {
+    /// The cutoff `h`.
+    pub h: f64,
+    /// `-12 n_d`.
+    a: f64,
+    /// `1/h^(d + 4)`.
+    scale: f64,
+}
+
+impl LucyGrad {
+    /// All factors zero (a placeholder for pairs that are not computed).
+    pub const ZERO: LucyGrad = LucyGrad {
+        h: 0.0,
+        a: 0.0,
+        scale: 0.0,
     };
-    -12.0 * lucy_norm(dim) * t * t * scale
+
+    /// The factors for cutoff `h` in `dim` dimensions.
+    pub fn new(h: f64, dim: usize) -> Self {
+        let ih = 1.0 / h;
+        let ih2 = ih * ih;
+        let scale = if dim == 3 {
+            ih2 * ih2 * ih2 * ih
+        } else {
+            ih2 * ih2 * ih2
+        };
+        LucyGrad {
+            h,
+            a: -12.0 * lucy_norm(dim),
+            scale,
+        }
+    }
+
+    /// `(dW/dr)/r` at distance `r < h`.
+    #[inline(always)]
+    pub fn at(&self, r: f64) -> f64 {
+        let t = self.h - r;
+        self.a * t * t * self.scale
+    }
 }
 
 /// `n_d h^d` of the quartic kernel `(1 - r^2/h^2)^4` (2D `5/pi`, 3D
@@ -63,12 +99,50 @@ fn quartic_norm(dim: usize) -> f64 {
 /// `rsq < h^2`: `n_d (1 - r^2/h^2)^4 / h^d`.
 #[inline]
 pub fn quartic_w(rsq: f64, h: f64, dim: usize) -> f64 {
-    let ih = 1.0 / h;
-    let ih2 = ih * ih;
-    let t = 1.0 - rsq * ih2;
-    let t2 = t * t;
-    let scale = if dim == 3 { ih2 * ih } else { ih2 };
-    quartic_norm(dim) * t2 * t2 * scale
+    QuarticW::new(h, dim).at(rsq)
+}
+
+/// [`quartic_w`] with the factors of one cutoff computed once (the same
+/// operations in the same order, so the same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QuarticW {
+    /// `h^2`.
+    pub hsq: f64,
+    norm: f64,
+    ih2: f64,
+    scale: f64,
+}
+
+impl QuarticW {
+    /// A kernel that no distance reaches (`hsq = -inf`), for pairs that
+    /// are not computed.
+    pub const NEVER: QuarticW = QuarticW {
+        hsq: f64::NEG_INFINITY,
+        norm: 0.0,
+        ih2: 0.0,
+        scale: 0.0,
+    };
+
+    /// The factors for cutoff `h` in `dim` dimensions.
+    pub fn new(h: f64, dim: usize) -> Self {
+        let ih = 1.0 / h;
+        let ih2 = ih * ih;
+        QuarticW {
+            hsq: h * h,
+            norm: quartic_norm(dim),
+            ih2,
+            scale: if dim == 3 { ih2 * ih } else { ih2 },
+        }
+    }
+
+    /// `W` at squared distance `rsq < h^2` (a meaningless positive number
+    /// beyond: callers select on `rsq < hsq`).
+    #[inline(always)]
+    pub fn at(&self, rsq: f64) -> f64 {
+        let t = 1.0 - rsq * self.ih2;
+        let t2 = t * t;
+        self.norm * t2 * t2 * self.scale
+    }
 }
 
 /// The Tait constant `B = c0^2 rho0 / 7`.
@@ -117,11 +191,48 @@ pub fn monaghan_viscosity(
     rho_i: f64,
     rho_j: f64,
 ) -> f64 {
-    if vr < 0.0 {
-        let mu = h * vr / (rsq + 0.01 * h * h);
-        -alpha * (ci + cj) * mu / (rho_i + rho_j)
-    } else {
-        0.0
+    Monaghan::new(alpha, h).at(ci + cj, vr, rsq, rho_i + rho_j)
+}
+
+/// [`monaghan_viscosity`] with the factors of one pair of types computed
+/// once (the same operations in the same order, so the same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Monaghan {
+    /// `-alpha`.
+    neg_alpha: f64,
+    h: f64,
+    /// `0.01 h^2`.
+    eps: f64,
+}
+
+impl Monaghan {
+    /// All factors zero (a placeholder for pairs that are not computed).
+    pub const ZERO: Monaghan = Monaghan {
+        neg_alpha: 0.0,
+        h: 0.0,
+        eps: 0.0,
+    };
+
+    /// The factors for viscosity `alpha` and cutoff `h`.
+    pub fn new(alpha: f64, h: f64) -> Self {
+        Monaghan {
+            neg_alpha: -alpha,
+            h,
+            eps: 0.01 * h * h,
+        }
+    }
+
+    /// `Pi_ij` from `c_i + c_j`, `vr`, `r^2` and `rho_i + rho_j`; both
+    /// branches are evaluated and one selected (no unpredictable jump).
+    #[inline(always)]
+    pub fn at(&self, c_sum: f64, vr: f64, rsq: f64, rho_sum: f64) -> f64 {
+        let mu = self.h * vr / (rsq + self.eps);
+        let pi = self.neg_alpha * c_sum * mu / rho_sum;
+        if vr < 0.0 {
+            pi
+        } else {
+            0.0
+        }
     }
 }
 

@@ -219,6 +219,14 @@ impl Pair for Hybrid {
         self.subs.iter().map(|s| s.passes()).sum()
     }
 
+    /// The largest of the sub-styles' (a longer list covers a shorter one).
+    fn near_cutoff(&self) -> Option<f64> {
+        self.subs
+            .iter()
+            .filter_map(|s| s.near_cutoff())
+            .reduce(f64::max)
+    }
+
     fn compute(&self, k: usize, ctx: &mut PairContext) -> std::result::Result<(), RunError> {
         let (s, k) = self.locate(k);
         self.subs[s].compute(k, ctx)

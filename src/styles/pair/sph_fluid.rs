@@ -24,8 +24,8 @@ use super::sph_table::{parse_numbers, TypeTable};
 use crate::comm::Fields;
 use crate::run::{ArgError, PairContext, RunError, TypeMask};
 use crate::sph::lammps_sph::{
-    ideal_gas_p_over_rho2, ideal_gas_sound_speed, lucy_dw_over_r, monaghan_viscosity,
-    morris_factor, tait_b, tait_p_over_rho2,
+    ideal_gas_p_over_rho2, ideal_gas_sound_speed, morris_factor, tait_b, tait_p_over_rho2,
+    LucyGrad, Monaghan,
 };
 use crate::system::System;
 use nalgebra::Vector3;
@@ -93,6 +93,10 @@ pub struct SphFluid {
     /// whose I range holds the type (LAMMPS keeps them per type).
     tait: Vec<Option<TaitType>>,
     dimension: usize,
+    /// [`SphFluid::pair_factors`] of the run, set by `init`.
+    factors: Vec<PairFactors>,
+    uniform: Option<PairFactors>,
+    stride: usize,
 }
 
 impl SphFluid {
@@ -104,6 +108,9 @@ impl SphFluid {
             pairs: TypeTable::new(),
             tait: Vec::new(),
             dimension: 3,
+            factors: Vec::new(),
+            uniform: None,
+            stride: 1,
         }
     }
 
@@ -158,6 +165,8 @@ impl SphFluid {
     pub fn init(&mut self, system: &System) -> Result<(), RunError> {
         self.pairs.build(system.ntypes, self.style)?;
         self.dimension = system.dimension;
+        (self.factors, self.uniform) = self.pair_factors(system.ntypes);
+        self.stride = system.ntypes + 1;
         if self.law.tait() {
             self.tait.resize(system.ntypes + 1, None);
             for t in 1..=system.ntypes as u32 {
@@ -172,83 +181,81 @@ impl SphFluid {
         Ok(())
     }
 
-    /// Per-atom `p/rho^2` and sound speed of every atom (local and halo).
-    fn states(&self, ctx: &PairContext) -> Vec<(f64, f64)> {
+    /// The per-atom state of every atom (local and halo).
+    fn sites(&self, ctx: &PairContext) -> Vec<Site> {
         let a = &*ctx.atoms;
         (0..a.len())
             .into_par_iter()
-            .map(|i| match self.law {
-                Law::Tait | Law::TaitMorris => match self.tait.get(a.kind[i] as usize) {
-                    Some(Some(t)) => (tait_p_over_rho2(a.rho[i], t.rho0, t.b), t.c0),
-                    _ => (0.0, 0.0),
-                },
-                Law::IdealGas => (
-                    ideal_gas_p_over_rho2(a.esph[i], a.mass[i], a.rho[i]),
-                    ideal_gas_sound_speed(a.esph[i], a.mass[i]),
-                ),
-                Law::HeatConduction => (0.0, 0.0),
+            .with_min_len(CHUNK)
+            .map(|i| {
+                let (rho, m) = (a.rho[i], a.mass[i]);
+                let (p, c) = match self.law {
+                    Law::Tait | Law::TaitMorris => match self.tait.get(a.kind[i] as usize) {
+                        Some(Some(t)) => (tait_p_over_rho2(rho, t.rho0, t.b), t.c0),
+                        _ => (0.0, 0.0),
+                    },
+                    Law::IdealGas => (
+                        ideal_gas_p_over_rho2(a.esph[i], m, rho),
+                        ideal_gas_sound_speed(a.esph[i], m),
+                    ),
+                    Law::HeatConduction => (a.esph[i], 0.0),
+                };
+                Site {
+                    x: a.x[i],
+                    v: a.vest[i],
+                    p,
+                    c,
+                    rho,
+                    m,
+                    kind: a.kind[i],
+                }
             })
             .collect()
     }
 
-    /// The sums of local atom `i`: force, density rate, energy rate.
-    fn gather(&self, ctx: &PairContext, st: &[(f64, f64)], i: usize) -> (Vector3<f64>, f64, f64) {
-        let a = &*ctx.atoms;
-        let (ti, mi, rho_i, (pi, ci)) = (a.kind[i], a.mass[i], a.rho[i], st[i]);
-        let mut f = Vector3::zeros();
-        let (mut drho, mut de) = (0.0, 0.0);
-        for &j in ctx.neighbors.iter(i) {
-            let j = j as usize;
-            let Some(c) = self.pairs.get(ti, a.kind[j]) else {
-                continue;
-            };
-            let dx = a.x[i] - a.x[j];
-            let rsq = dx.norm_squared();
-            if rsq >= c.hsq {
-                continue;
-            }
-            let wfd = lucy_dw_over_r(rsq.sqrt(), c.h, self.dimension);
-            let (mj, rho_j, (pj, cj)) = (a.mass[j], a.rho[j], st[j]);
-            if self.law == Law::HeatConduction {
-                let mut d = 2.0 * mi * mj / (mi + mj);
-                d *= (rho_i + rho_j) / (rho_i * rho_j);
-                de += d * c.k * (a.esph[i] - a.esph[j]) * wfd;
-                continue;
-            }
-            let dv = a.vest[i] - a.vest[j];
-            let vr = dx.x * dv.x + dx.y * dv.y + dx.z * dv.z;
-            let visc = match self.law {
-                Law::TaitMorris => 0.0,
-                _ => monaghan_viscosity(c.k, ci, cj, c.h, vr, rsq, rho_i, rho_j),
-            };
-            let fpair = -mi * mj * (pi + pj + visc) * wfd;
-            f += dx * fpair;
-            drho += mj * vr * wfd;
-            if self.law == Law::TaitMorris {
-                let fv = morris_factor(c.k, mi, mj, rho_i, rho_j, wfd);
-                f += dv * fv;
-                de += -0.5 * (fpair * vr + fv * dv.norm_squared());
-            } else {
-                de += -0.5 * fpair * vr;
+    /// The coefficients of every type pair, flat (`ti * stride + tj`), and
+    /// the one set of them when every pair of every type has it.
+    fn pair_factors(&self, ntypes: usize) -> (Vec<PairFactors>, Option<PairFactors>) {
+        let stride = ntypes + 1;
+        let mut flat = vec![PairFactors::NONE; stride * stride];
+        for ti in 1..=ntypes as u32 {
+            for tj in 1..=ntypes as u32 {
+                if let Some(c) = self.pairs.get(ti, tj) {
+                    flat[ti as usize * stride + tj as usize] = PairFactors::new(c, self.dimension);
+                }
             }
         }
-        (f, drho, de)
+        let first = flat.get(stride + 1).copied();
+        let uniform = (1..stride)
+            .flat_map(|ti| (1..stride).map(move |tj| ti * stride + tj))
+            .all(|k| Some(flat[k]) == first);
+        (flat, if uniform { first } else { None })
     }
 
     /// The pass: adds every local atom's sums to `f`, `drho`, `desph`.
-    pub fn compute(&self, ctx: &mut PairContext) {
-        let st = self.states(ctx);
-        let n = ctx.atoms.nlocal;
-        let sums: Vec<_> = (0..n)
-            .into_par_iter()
-            .map(|i| self.gather(ctx, &st, i))
-            .collect();
-        let a = &mut *ctx.atoms;
-        for (i, (f, drho, de)) in sums.into_iter().enumerate() {
-            a.f[i] += f;
-            a.drho[i] += drho;
-            a.desph[i] += de;
+    pub fn compute(&self, ctx: &mut PairContext) -> Result<(), RunError> {
+        if !ctx.near.covers(self.cutoff()) {
+            return Err(RunError::Setup(format!(
+                "{}: the engine built no near list",
+                self.style
+            )));
         }
+        let sites = self.sites(ctx);
+        let table = Table {
+            flat: &self.factors,
+            stride: self.stride,
+        };
+        match (self.law, self.uniform) {
+            (Law::Tait | Law::IdealGas, Some(u)) => {
+                gather_all::<MONAGHAN>(ctx, &sites, &Uniform(u))
+            }
+            (Law::Tait | Law::IdealGas, None) => gather_all::<MONAGHAN>(ctx, &sites, &table),
+            (Law::TaitMorris, Some(u)) => gather_all::<MORRIS>(ctx, &sites, &Uniform(u)),
+            (Law::TaitMorris, None) => gather_all::<MORRIS>(ctx, &sites, &table),
+            (Law::HeatConduction, Some(u)) => gather_all::<HEAT>(ctx, &sites, &Uniform(u)),
+            (Law::HeatConduction, None) => gather_all::<HEAT>(ctx, &sites, &table),
+        }
+        Ok(())
     }
 
     /// Nothing to forward: the rates are only read by the integrators.
@@ -260,6 +267,163 @@ impl SphFluid {
     pub fn describe(&self) -> String {
         format!("{} (cutoff {})", self.style, self.cutoff())
     }
+}
+
+/// Local atoms per parallel task (a fixed split: ~50 neighbours each).
+const CHUNK: usize = 256;
+
+/// What the neighbour loop reads of an atom, in one record (one bounds
+/// check and one or two cache lines per neighbour instead of seven arrays).
+#[derive(Clone, Copy, Debug, Default)]
+struct Site {
+    x: Vector3<f64>,
+    /// The velocity estimate `vest`.
+    v: Vector3<f64>,
+    /// `p/rho^2` (heat conduction: the energy `e`).
+    p: f64,
+    /// Sound speed.
+    c: f64,
+    rho: f64,
+    m: f64,
+    kind: u32,
+}
+
+/// The coefficients of one type pair with the kernel and viscosity factors
+/// computed once per run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PairFactors {
+    /// `h^2`; `-inf` for a pair the style does not compute (no distance
+    /// is below it).
+    hsq: f64,
+    /// `alpha`, `nu` or `D`.
+    k: f64,
+    grad: LucyGrad,
+    visc: Monaghan,
+}
+
+impl PairFactors {
+    const NONE: PairFactors = PairFactors {
+        hsq: f64::NEG_INFINITY,
+        k: 0.0,
+        grad: LucyGrad::ZERO,
+        visc: Monaghan::ZERO,
+    };
+
+    fn new(c: &PairCoeff, dimension: usize) -> Self {
+        PairFactors {
+            hsq: c.hsq,
+            k: c.k,
+            grad: LucyGrad::new(c.h, dimension),
+            visc: Monaghan::new(c.k, c.h),
+        }
+    }
+}
+
+/// Where the loop finds the factors of a pair of types.
+trait Factors: Sync {
+    fn of(&self, ti: u32, tj: u32) -> &PairFactors;
+}
+
+/// Every pair of types has the same factors.
+struct Uniform(PairFactors);
+
+impl Factors for Uniform {
+    #[inline(always)]
+    fn of(&self, _ti: u32, _tj: u32) -> &PairFactors {
+        &self.0
+    }
+}
+
+/// Factors by pair of types.
+struct Table<'a> {
+    flat: &'a [PairFactors],
+    stride: usize,
+}
+
+impl Factors for Table<'_> {
+    #[inline(always)]
+    fn of(&self, ti: u32, tj: u32) -> &PairFactors {
+        self.flat
+            .get(ti as usize * self.stride + tj as usize)
+            .unwrap_or(&PairFactors::NONE)
+    }
+}
+
+/// The kinds of loop ([`Law`] by what the pair terms need).
+const MONAGHAN: u8 = 0;
+const MORRIS: u8 = 1;
+const HEAT: u8 = 2;
+
+/// The sums of local atom `i` over its neighbours within the cutoff
+/// (`js`, with their squared distances `rsqs`): force, density rate,
+/// energy rate (the terms of the module docs, in list order).
+#[inline(always)]
+fn sums<const KIND: u8, F: Factors>(
+    js: &[u32],
+    rsqs: &[f64],
+    sites: &[Site],
+    i: usize,
+    f: &F,
+) -> (Vector3<f64>, f64, f64) {
+    let si = &sites[i];
+    let mut force = Vector3::zeros();
+    let (mut drho, mut de) = (0.0, 0.0);
+    let (mi, rho_i) = (si.m, si.rho);
+    for (&j, &rsq) in js.iter().zip(rsqs) {
+        let sj = &sites[j as usize];
+        let c = f.of(si.kind, sj.kind);
+        // Always true where every pair has the cutoff of the list.
+        if rsq >= c.hsq {
+            continue;
+        }
+        let wfd = c.grad.at(rsq.sqrt());
+        let (mj, rho_j) = (sj.m, sj.rho);
+        if KIND == HEAT {
+            let mut dd = 2.0 * mi * mj / (mi + mj);
+            dd *= (rho_i + rho_j) / (rho_i * rho_j);
+            de += dd * c.k * (si.p - sj.p) * wfd;
+            continue;
+        }
+        let d = si.x - sj.x;
+        let dv = si.v - sj.v;
+        let vr = d.x * dv.x + d.y * dv.y + d.z * dv.z;
+        let visc = if KIND == MORRIS {
+            0.0
+        } else {
+            c.visc.at(si.c + sj.c, vr, rsq, rho_i + rho_j)
+        };
+        let fpair = -mi * mj * (si.p + sj.p + visc) * wfd;
+        force += d * fpair;
+        drho += mj * vr * wfd;
+        if KIND == MORRIS {
+            let fv = morris_factor(c.k, mi, mj, rho_i, rho_j, wfd);
+            force += dv * fv;
+            de += -0.5 * (fpair * vr + fv * dv.norm_squared());
+        } else {
+            de += -0.5 * fpair * vr;
+        }
+    }
+    (force, drho, de)
+}
+
+/// Adds the sums of every local atom to its `f`, `drho`, `desph`.
+fn gather_all<const KIND: u8>(ctx: &mut PairContext, sites: &[Site], f: &impl Factors) {
+    let near = ctx.near;
+    let a = &mut *ctx.atoms;
+    let n = a.nlocal;
+    a.f[..n]
+        .par_iter_mut()
+        .zip(&mut a.drho[..n])
+        .zip(&mut a.desph[..n])
+        .enumerate()
+        .with_min_len(CHUNK)
+        .for_each(|(i, ((fi, drho), de))| {
+            let (js, rsqs) = near.iter(i);
+            let (df, dr, dd) = sums::<KIND, _>(js, rsqs, sites, i, f);
+            *fi += df;
+            *drho += dr;
+            *de += dd;
+        });
 }
 
 /// Defines a fluid style: the type `$t` wrapping an [`SphFluid`] of law
@@ -322,11 +486,13 @@ macro_rules! fluid_style {
                 _k: usize,
                 ctx: &mut $crate::run::PairContext,
             ) -> Result<(), $crate::run::RunError> {
-                self.0.compute(ctx);
-                Ok(())
+                self.0.compute(ctx)
             }
             fn forward_after(&self, _k: usize) -> $crate::comm::Fields {
                 self.0.forward_after()
+            }
+            fn near_cutoff(&self) -> Option<f64> {
+                Some(self.0.cutoff())
             }
             fn restrict(&mut self, mask: &$crate::run::TypeMask) {
                 self.0.restrict(mask);

@@ -5,7 +5,7 @@
 //! pass sets, for every local atom `i` of a type the style computes,
 //! `rho_i = m_i W(0; h_ii) + sum_j m_j W(r_ij; h_ij)` over the neighbours
 //! with `r^2 < h_ij^2`, `W` the quartic kernel of
-//! [`crate::sph::lammps_sph::quartic_w`]; then the densities are forwarded
+//! [`crate::sph::lammps_sph::quartic_w`] (`QuarticW`); then the densities are forwarded
 //! to the halo atoms. On other steps the densities are left as they are.
 
 use super::registry::PairStyleEntry;
@@ -14,7 +14,8 @@ use crate::comm::Fields;
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
 use crate::run::{ArgError, Pair, PairContext, RunError, TypeMask, WallTable};
-use crate::sph::lammps_sph::quartic_w;
+use crate::sph::lammps_sph::QuarticW;
+use crate::system::atoms::Atoms;
 use crate::system::System;
 use rayon::prelude::*;
 
@@ -33,6 +34,9 @@ fn create(args: &Args) -> Result<Box<dyn Pair>> {
         nstep,
         cut: TypeTable::new(),
         dimension: 3,
+        kernels: Vec::new(),
+        uniform: None,
+        stride: 1,
     }))
 }
 
@@ -42,28 +46,100 @@ pub struct SphRhosum {
     nstep: u64,
     cut: TypeTable<f64>,
     dimension: usize,
+    /// The kernel of every type pair, flat (`ti * stride + tj`; `hsq =
+    /// -inf` for pairs not computed), and the one kernel when every pair
+    /// has it; set by `init`.
+    kernels: Vec<QuarticW>,
+    uniform: Option<QuarticW>,
+    stride: usize,
 }
 
+/// Local atoms per parallel task.
+const CHUNK: usize = 256;
+
+/// A kernel that no distance reaches.
+const NONE: QuarticW = QuarticW::NEVER;
+
 impl SphRhosum {
-    /// The density of local atom `i`.
-    fn density(&self, ctx: &PairContext, i: usize) -> f64 {
+    /// The density of local atom `i` from its neighbours within the cutoff
+    /// (`near`, with their squared distances), branch-free: a pair beyond
+    /// its types' cutoff adds an exact zero, so the sum is that of the
+    /// pairs within it, in list order.
+    #[inline(always)]
+    fn density<K: Kernels>(&self, ctx: &PairContext, kernels: &K, i: usize) -> f64 {
         let a = &*ctx.atoms;
         let ti = a.kind[i];
         let mut rho = match self.cut.get(ti, ti) {
-            Some(&h) => a.mass[i] * quartic_w(0.0, h, self.dimension),
+            Some(_) => a.mass[i] * kernels.of(ti, ti).at(0.0),
             None => 0.0,
         };
-        for &j in ctx.neighbors.iter(i) {
+        let (js, rsqs) = ctx.near.iter(i);
+        for (&j, &rsq) in js.iter().zip(rsqs) {
             let j = j as usize;
-            let Some(&h) = self.cut.get(ti, a.kind[j]) else {
-                continue;
-            };
-            let rsq = (a.x[i] - a.x[j]).norm_squared();
-            if rsq < h * h {
-                rho += a.mass[j] * quartic_w(rsq, h, self.dimension);
-            }
+            let w = kernels.of(ti, kernels.kind(a, j));
+            let term = a.mass[j] * w.at(rsq);
+            rho += if rsq < w.hsq { term } else { 0.0 };
         }
         rho
+    }
+
+    /// Sets the density of every local atom of a type the style computes.
+    fn densities<K: Kernels>(&self, ctx: &mut PairContext, kernels: &K) {
+        let ctx_ref = &*ctx;
+        let rho: Vec<Option<f64>> = (0..ctx.atoms.nlocal)
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|i| {
+                self.cut
+                    .type_active(ctx_ref.atoms.kind[i])
+                    .then(|| self.density(ctx_ref, kernels, i))
+            })
+            .collect();
+        for (i, r) in rho.into_iter().enumerate() {
+            if let Some(r) = r {
+                ctx.atoms.rho[i] = r;
+            }
+        }
+    }
+}
+
+/// Where the loop finds the kernel of a pair of types.
+trait Kernels: Sync {
+    /// The type of atom `j` (not read when every pair has one kernel).
+    fn kind(&self, a: &Atoms, j: usize) -> u32;
+    fn of(&self, ti: u32, tj: u32) -> &QuarticW;
+}
+
+/// One kernel for every pair of types.
+struct Uniform(QuarticW);
+
+impl Kernels for Uniform {
+    #[inline(always)]
+    fn kind(&self, _a: &Atoms, _j: usize) -> u32 {
+        0
+    }
+    #[inline(always)]
+    fn of(&self, _ti: u32, _tj: u32) -> &QuarticW {
+        &self.0
+    }
+}
+
+/// Kernels by pair of types.
+struct Table<'a> {
+    flat: &'a [QuarticW],
+    stride: usize,
+}
+
+impl Kernels for Table<'_> {
+    #[inline(always)]
+    fn kind(&self, a: &Atoms, j: usize) -> u32 {
+        a.kind[j]
+    }
+    #[inline(always)]
+    fn of(&self, ti: u32, tj: u32) -> &QuarticW {
+        self.flat
+            .get(ti as usize * self.stride + tj as usize)
+            .unwrap_or(&NONE)
     }
 }
 
@@ -88,7 +164,23 @@ impl Pair for SphRhosum {
 
     fn init(&mut self, system: &System, _walls: &WallTable) -> std::result::Result<(), RunError> {
         self.dimension = system.dimension;
-        self.cut.build(system.ntypes, "sph/rhosum")
+        self.cut.build(system.ntypes, "sph/rhosum")?;
+        let stride = system.ntypes + 1;
+        self.stride = stride;
+        self.kernels = (0..stride * stride)
+            .map(
+                |k| match self.cut.get((k / stride) as u32, (k % stride) as u32) {
+                    Some(&h) => QuarticW::new(h, self.dimension),
+                    None => NONE,
+                },
+            )
+            .collect();
+        let first = self.kernels.get(stride + 1).copied();
+        let uniform = (1..stride)
+            .flat_map(|ti| (1..stride).map(move |tj| ti * stride + tj))
+            .all(|k| Some(self.kernels[k]) == first);
+        self.uniform = if uniform { first } else { None };
+        Ok(())
     }
 
     fn passes(&self) -> usize {
@@ -99,18 +191,19 @@ impl Pair for SphRhosum {
         if self.nstep == 0 || !ctx.force_step.is_multiple_of(self.nstep) {
             return Ok(());
         }
-        let n = ctx.atoms.nlocal;
-        let rho: Vec<Option<f64>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                self.cut
-                    .type_active(ctx.atoms.kind[i])
-                    .then(|| self.density(ctx, i))
-            })
-            .collect();
-        for (i, r) in rho.into_iter().enumerate() {
-            if let Some(r) = r {
-                ctx.atoms.rho[i] = r;
+        if !ctx.near.covers(self.cutoff()) {
+            return Err(RunError::Setup(
+                "sph/rhosum: the engine built no near list".to_string(),
+            ));
+        }
+        match self.uniform {
+            Some(w) => self.densities(ctx, &Uniform(w)),
+            None => {
+                let table = Table {
+                    flat: &self.kernels,
+                    stride: self.stride,
+                };
+                self.densities(ctx, &table)
             }
         }
         Ok(())
@@ -118,6 +211,10 @@ impl Pair for SphRhosum {
 
     fn forward_after(&self, _k: usize) -> Fields {
         Fields::RHO
+    }
+
+    fn near_cutoff(&self) -> Option<f64> {
+        Some(self.cutoff())
     }
 
     fn restrict(&mut self, mask: &TypeMask) {

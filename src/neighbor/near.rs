@@ -1,0 +1,154 @@
+//! The neighbours of each local atom closer than a cutoff (no skin), picked
+//! from a [`NeighborList`] for the current positions, with their squared
+//! distances.
+//!
+//! A pair style whose passes all read the same positions asks the engine for
+//! this list once per force evaluation ([`crate::run::Pair::near_cutoff`]):
+//! the skin of a Verlet list holds about half of its entries, and several
+//! passes (or several sub-styles of `pair_style hybrid/overlay`) then test
+//! each of them only once.
+//!
+//! **Criterion.** Entry `j` of atom `i`'s Verlet list is kept when `(x_i -
+//! x_j).norm_squared() < cutoff^2`, evaluated in `f64` exactly as written
+//! (strict, as the LAMMPS pair styles test `rsq < cutsq`); that value is
+//! stored with it. **Order.** That of the Verlet list (by tag), so gathers
+//! over it sum in the same order for any thread or rank count.
+//!
+//! **Storage.** Blocks of [`BLOCK`] local atoms own the segment of the
+//! Verlet list's entries of their atoms; each block writes the kept entries
+//! of its atoms to the front of its segment, so blocks fill in parallel
+//! without sharing anything.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::NeighborList;
+
+/// Local atoms per block (and per parallel task).
+pub const BLOCK: usize = 256;
+
+/// The neighbours within a cutoff, in CSR form (see the module docs).
+#[derive(Clone, Debug, Default)]
+pub struct NearList {
+    /// Start of each local atom's entries; atom `i` has `start[i]..end[i]`.
+    start: Vec<u32>,
+    end: Vec<u32>,
+    /// Neighbour indices (into the positions slice).
+    j: Vec<u32>,
+    /// Squared distances, `|x_i - x_j|^2`.
+    rsq: Vec<f64>,
+    cutoff: f64,
+    built: bool,
+}
+
+impl NearList {
+    /// An empty, unbuilt list.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Picks from `list` the neighbours closer than `cutoff` at positions
+    /// `x` (local then halo, the indexing of `list`).
+    pub fn build(&mut self, list: &NeighborList, x: &[Vector3<f64>], cutoff: f64) {
+        let n = list.n_local();
+        let offsets = list.offsets();
+        let total = list.n_pairs();
+        self.start.resize(n, 0);
+        self.end.resize(n, 0);
+        self.j.resize(total, 0);
+        self.rsq.resize(total, 0.0);
+        let cut2 = cutoff * cutoff;
+        // Split the entry arrays at block boundaries.
+        let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
+        let (mut j_rest, mut r_rest) = (&mut self.j[..], &mut self.rsq[..]);
+        let (mut s_rest, mut e_rest) = (&mut self.start[..], &mut self.end[..]);
+        for b in 0..n.div_ceil(BLOCK) {
+            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let len = (offsets[hi] - offsets[lo]) as usize;
+            let (jb, jr) = std::mem::take(&mut j_rest).split_at_mut(len);
+            let (rb, rr) = std::mem::take(&mut r_rest).split_at_mut(len);
+            let (sb, sr) = std::mem::take(&mut s_rest).split_at_mut(hi - lo);
+            let (eb, er) = std::mem::take(&mut e_rest).split_at_mut(hi - lo);
+            (j_rest, r_rest, s_rest, e_rest) = (jr, rr, sr, er);
+            blocks.push((lo, jb, rb, sb, eb));
+        }
+        blocks
+            .into_par_iter()
+            .for_each(move |(lo, jb, rb, sb, eb)| {
+                let base = offsets[lo];
+                let mut k = 0usize;
+                for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
+                    let i = lo + a;
+                    let xi = x[i];
+                    *s = base + k as u32;
+                    for &j in list.iter(i) {
+                        let rsq = (xi - x[j as usize]).norm_squared();
+                        // Branch-free: written always, kept on a hit (entry k
+                        // is at or before the candidate's own slot).
+                        jb[k] = j;
+                        rb[k] = rsq;
+                        k += usize::from(rsq < cut2);
+                    }
+                    *e = base + k as u32;
+                }
+            });
+        self.cutoff = cutoff;
+        self.built = true;
+    }
+
+    /// Whether the list has been built with a cutoff of at least `cutoff`.
+    pub fn covers(&self, cutoff: f64) -> bool {
+        self.built && self.cutoff >= cutoff
+    }
+
+    /// The cutoff of the last build.
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
+    /// Neighbours of local atom `i` within the cutoff and their squared
+    /// distances, in the order of the Verlet list.
+    #[inline]
+    pub fn iter(&self, i: usize) -> (&[u32], &[f64]) {
+        let (s, e) = (self.start[i] as usize, self.end[i] as usize);
+        (&self.j[s..e], &self.rsq[s..e])
+    }
+
+    /// Forgets the list (the next [`NearList::covers`] is false).
+    pub fn invalidate(&mut self) {
+        self.built = false;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keeps_the_pairs_within_the_cutoff_in_list_order() {
+        // A line of atoms 0.5 apart: with cutoff 1.0 (strict) an atom keeps
+        // its neighbours at 0.5 only, though the list (radius 1.2) also
+        // holds those at 1.0.
+        let x: Vec<Vector3<f64>> = (0..600)
+            .map(|k| Vector3::new(0.5 * k as f64, 0.0, 0.0))
+            .collect();
+        let tags: Vec<i64> = (1..=600).collect();
+        let mut list = NeighborList::new();
+        list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
+        let mut near = NearList::new();
+        near.build(&list, &x, 1.0);
+        assert!(near.covers(1.0) && !near.covers(1.1));
+        for i in 0..600 {
+            let (j, rsq) = near.iter(i);
+            let want: Vec<u32> = list
+                .iter(i)
+                .iter()
+                .copied()
+                .filter(|&j| (x[i] - x[j as usize]).norm_squared() < 1.0)
+                .collect();
+            assert_eq!(j, &want[..], "atom {i}");
+            assert!(rsq.iter().all(|&r| r == 0.25));
+            assert_eq!(j.len(), if i == 0 || i == 599 { 1 } else { 2 });
+        }
+    }
+}
