@@ -96,3 +96,8 @@ fn shock_tube_matches_lammps() {
     };
     check("inputs/lammps-sph/shock_tube.in", "shock_tube", measured);
 }
+
+#[test]
+fn lj_fluid_3d_matches_lammps() {
+    check("inputs/lammps-sph/lj_fluid_3d.in", "lj_fluid_3d", STRICT);
+}

@@ -236,6 +236,42 @@ impl Monaghan {
     }
 }
 
+/// The Lennard-Jones equation of state of `pair_style sph/lj`: Ree's
+/// (1980) fit of the Helmholtz free energy `A` of the LJ fluid (`epsilon =
+/// sigma = 1`) in `x = rho beta^(1/4)`, `beta = 1/T`, `T = e/cv`. With
+/// `A1 = d(A/NkT)/dx` and `A2 = d2(A/NkT)/dx2`,
+/// `p = rho T (1 + x A1)` and `c^2 = dp/drho = T (1 + 2 x A1 + x^2 A2)`
+/// (`c = 0` where `c^2 <= 0`). Returns `(p, c)`.
+pub fn lj_eos(rho: f64, e: f64, cv: f64) -> (f64, f64) {
+    let t = e / cv;
+    let beta = 1.0 / t;
+    let sb = beta.sqrt();
+    let x = rho * sb.sqrt();
+    let (x2, x3) = (x * x, x * x * x);
+    let x4 = x2 * x2;
+    let a1 = 3.629 + 7.264 * x + 10.4925 * x2 + 11.46 * x3 + 2.176 * x4 * x4 * x
+        - beta * (3.492 - 18.698 * x + 35.505 * x2 - 31.816 * x3 + 11.195 * x4)
+        - sb * (5.369 + 13.16 * x + 18.525 * x2 - 17.076 * x3 + 9.32 * x4);
+    let a2 = 7.264
+        + 20.985 * x
+        + 34.38 * x2
+        + 19.584 * x4 * x4
+        + beta * (18.698 - 71.01 * x + 95.448 * x2 - 44.78 * x3)
+        - sb * (13.16 + 37.05 * x - 51.228 * x2 + 37.28 * x3);
+    let p = rho * t * (1.0 + a1 * x);
+    let c2 = t * (1.0 + 2.0 * a1 * x + a2 * x * x);
+    (p, if c2 > 0.0 { c2.sqrt() } else { 0.0 })
+}
+
+/// The long-range correction `sph/lj` adds to each particle's `p/rho^2`
+/// in a pair with cutoff `h` (an LJ fluid whose cutoff is `h`):
+/// `-11.1701 (h^-9 - 1.5 h^-3)`.
+pub fn lj_long_range_correction(h: f64) -> f64 {
+    let ih = 1.0 / h;
+    let ih3 = ih * ih * ih;
+    -11.1701 * (ih3 * ih3 * ih3 - 1.5 * ih3)
+}
+
 /// The factor `2 nu m_i m_j F / (rho_i rho_j)` of the Morris viscous force
 /// `factor (v_i - v_j)` (`F = (dW/dr)/r`).
 #[inline]
@@ -331,5 +367,37 @@ mod tests {
         assert!((ideal_gas_p_over_rho2(2.5, 1.0, 2.0) - 0.5).abs() < 1e-16);
         assert_eq!(ideal_gas_sound_speed(2.5, 1.0), 1.0);
         assert_eq!(morris_factor(1.0, 1.0, 2.0, 1.0, 4.0, -3.0), -3.0);
+    }
+
+    #[test]
+    fn lj_sound_speed_is_dp_drho() {
+        // c^2 = (dp/drho)_T: a central difference of p (step 1e-5, error
+        // ~1e-10 relative) checks the two polynomials against each other.
+        for (rho, e) in [(0.3, 1.5), (0.7, 2.0), (0.9, 3.0)] {
+            let (_, c) = lj_eos(rho, e, 1.0);
+            let d = 1e-5;
+            let dp = (lj_eos(rho + d, e, 1.0).0 - lj_eos(rho - d, e, 1.0).0) / (2.0 * d);
+            assert!(
+                (c * c - dp).abs() < 1e-8 * dp.abs(),
+                "{rho} {e}: {} {dp}",
+                c * c
+            );
+        }
+    }
+
+    #[test]
+    fn lj_dilute_limit_is_ideal_gas() {
+        // p = rho T (1 + x A1) with x -> 0; T = e/cv = 2 / 1.
+        let (p, _) = lj_eos(1e-9, 2.0, 1.0);
+        assert!((p / (1e-9 * 2.0) - 1.0).abs() < 1e-8, "{p}");
+        // cv scales the temperature: e = 4, cv = 2 is the same state.
+        assert_eq!(lj_eos(0.5, 4.0, 2.0), lj_eos(0.5, 2.0, 1.0));
+    }
+
+    #[test]
+    fn lj_correction_vanishes_where_h6_is_two_thirds() {
+        // h^-9 = 1.5 h^-3 at h^6 = 2/3; at h = 1: -11.1701 (1 - 1.5).
+        assert!(lj_long_range_correction(1.5f64.powf(-1.0 / 6.0)).abs() < 1e-13);
+        assert!((lj_long_range_correction(1.0) - 5.58505).abs() < 1e-12);
     }
 }

@@ -276,7 +276,10 @@ pub fn compare(a: &Frame, b: &Frame, len: [f64; 3]) -> Deviation {
         let q = &b[id];
         assert_eq!(p.kind, q.kind, "atom {id} has different types");
         for (k, l) in len.iter().enumerate() {
-            let dx = (p.x[k] - q.x[k]).abs() / l.max(1.0);
+            // Minimum image: an atom near a periodic face may be wrapped by
+            // one program and not yet by the other.
+            let raw = (p.x[k] - q.x[k]).abs();
+            let dx = raw.min((raw - l).abs()) / l.max(1.0);
             if dx > d.x {
                 d.x = dx;
                 d.worst = *id;

@@ -2,7 +2,8 @@
 
 use super::sph_granular::SphGranular;
 use super::{
-    hybrid, sph_heatconduction, sph_idealgas, sph_rhosum, sph_taitwater, sph_taitwater_morris,
+    hybrid, sph_heatconduction, sph_idealgas, sph_lj, sph_rhosum, sph_taitwater,
+    sph_taitwater_morris,
 };
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
@@ -34,6 +35,7 @@ pub const PAIR_STYLES: &[PairStyleEntry] = &[
     },
     sph_heatconduction::ENTRY,
     sph_idealgas::ENTRY,
+    sph_lj::ENTRY,
     sph_rhosum::ENTRY,
     sph_taitwater::ENTRY,
     sph_taitwater_morris::ENTRY,

@@ -24,8 +24,8 @@ use super::sph_table::{parse_numbers, TypeTable};
 use crate::comm::Fields;
 use crate::run::{ArgError, PairContext, RunError, TypeMask};
 use crate::sph::lammps_sph::{
-    ideal_gas_p_over_rho2, ideal_gas_sound_speed, morris_factor, tait_b, tait_p_over_rho2,
-    LucyGrad, Monaghan,
+    ideal_gas_p_over_rho2, ideal_gas_sound_speed, lj_eos, lj_long_range_correction, morris_factor,
+    tait_b, tait_p_over_rho2, LucyGrad, Monaghan,
 };
 use crate::system::System;
 use nalgebra::Vector3;
@@ -43,6 +43,9 @@ pub enum Law {
     IdealGas,
     /// Heat conduction (`D h`).
     HeatConduction,
+    /// The Lennard-Jones fluid (Ree 1980) with Monaghan's artificial
+    /// viscosity (`nu h`).
+    Lj,
 }
 
 impl Law {
@@ -52,7 +55,7 @@ impl Law {
         match self {
             Law::Tait => &[("rho0", true), ("c0", true), ("alpha", false), ("h", true)],
             Law::TaitMorris => &[("rho0", true), ("c0", true), ("nu", false), ("h", true)],
-            Law::IdealGas => &[("nu", false), ("h", true)],
+            Law::IdealGas | Law::Lj => &[("nu", false), ("h", true)],
             Law::HeatConduction => &[("D", false), ("h", true)],
         }
     }
@@ -199,6 +202,10 @@ impl SphFluid {
                         ideal_gas_sound_speed(a.esph[i], m),
                     ),
                     Law::HeatConduction => (a.esph[i], 0.0),
+                    Law::Lj => {
+                        let (p, c) = lj_eos(rho, a.esph[i], a.cv[i]);
+                        (p / (rho * rho), c)
+                    }
                 };
                 Site {
                     x: a.x[i],
@@ -254,6 +261,8 @@ impl SphFluid {
             (Law::TaitMorris, None) => gather_all::<MORRIS>(ctx, &sites, &table),
             (Law::HeatConduction, Some(u)) => gather_all::<HEAT>(ctx, &sites, &Uniform(u)),
             (Law::HeatConduction, None) => gather_all::<HEAT>(ctx, &sites, &table),
+            (Law::Lj, Some(u)) => gather_all::<LJ>(ctx, &sites, &Uniform(u)),
+            (Law::Lj, None) => gather_all::<LJ>(ctx, &sites, &table),
         }
         Ok(())
     }
@@ -299,6 +308,8 @@ struct PairFactors {
     k: f64,
     grad: LucyGrad,
     visc: Monaghan,
+    /// `sph/lj`'s long-range correction of `p/rho^2`.
+    lrc: f64,
 }
 
 impl PairFactors {
@@ -307,6 +318,7 @@ impl PairFactors {
         k: 0.0,
         grad: LucyGrad::ZERO,
         visc: Monaghan::ZERO,
+        lrc: 0.0,
     };
 
     fn new(c: &PairCoeff, dimension: usize) -> Self {
@@ -315,6 +327,7 @@ impl PairFactors {
             k: c.k,
             grad: LucyGrad::new(c.h, dimension),
             visc: Monaghan::new(c.k, c.h),
+            lrc: lj_long_range_correction(c.h),
         }
     }
 }
@@ -353,6 +366,7 @@ impl Factors for Table<'_> {
 const MONAGHAN: u8 = 0;
 const MORRIS: u8 = 1;
 const HEAT: u8 = 2;
+const LJ: u8 = 3;
 
 /// The sums of local atom `i` over its neighbours within the cutoff
 /// (`js`, with their squared distances `rsqs`): force, density rate,
@@ -392,7 +406,12 @@ fn sums<const KIND: u8, F: Factors>(
         } else {
             c.visc.at(si.c + sj.c, vr, rsq, rho_i + rho_j)
         };
-        let fpair = -mi * mj * (si.p + sj.p + visc) * wfd;
+        let (pi, pj) = if KIND == LJ {
+            (si.p + c.lrc, sj.p + c.lrc)
+        } else {
+            (si.p, sj.p)
+        };
+        let fpair = -mi * mj * (pi + pj + visc) * wfd;
         force += d * fpair;
         drho += mj * vr * wfd;
         if KIND == MORRIS {
