@@ -1,16 +1,19 @@
 //! The one neighbour loop of LAMMPS's SPH fluid pair styles (not a style):
-//! `sph/taitwater`, `sph/taitwater/morris`, `sph/idealgas` and
+//! `sph/taitwater`, `sph/taitwater/morris`, `sph/idealgas`, `sph/lj` and
 //! `sph/heatconduction` differ only in their equation of state, viscosity
 //! and which rates they produce ([`Law`]); each style file holds its
 //! registry entry and coefficient names.
 //!
-//! One pass, a gather over the full neighbour list of each local atom: for
-//! every neighbour `j` with `r^2 < h_ij^2` (the pair cutoff `h` is the
+//! One pass, a gather over the neighbours of each local atom within the
+//! cutoff (the engine's [`crate::neighbor::NearList`], in tag order, with
+//! the squared distances): for every neighbour `j` with `r^2 < h_ij^2`
+//! (the pair cutoff `h` is the
 //! Lucy kernel support), with `F = (dW/dr)/r`, `dx = x_i - x_j`, `dv =
 //! vest_i - vest_j`, `vr = dx.dv` (terms of [`crate::sph::lammps_sph`]):
 //!
 //! - pressure styles: `f_i += -m_i m_j (P_i + P_j + Pi_ij) F dx` with
-//!   `P = p/rho^2` and Monaghan's `Pi_ij` (taitwater, idealgas) or
+//!   `P = p/rho^2` (sph/lj: plus its long-range correction) and Monaghan's
+//!   `Pi_ij` (taitwater, idealgas, lj) or
 //!   `-m_i m_j (P_i + P_j) F dx + 2 nu m_i m_j F/(rho_i rho_j) dv` (Morris);
 //!   `drho_i += m_j vr F`; `de_i += -1/2 (pressure part of f) . dv`
 //!   (Morris: minus its viscous part `1/2 factor |dv|^2`, too);
@@ -19,6 +22,15 @@
 //!
 //! Rates are added to `f`, `drho`, `desph`, which the engine clears before
 //! the passes, so that sub-styles of `pair_style hybrid/overlay` add up.
+//!
+//! Speed (docs/performance.md, "talus and stock LAMMPS"): what the loop
+//! reads of an atom (position, `vest`, `p/rho^2`, sound speed, density,
+//! mass, type) is copied once per pass into one record per atom
+//! ([`Site`]); the kernel and viscosity factors of each type pair are
+//! computed once per run, and when every pair has the same ones the loop
+//! reads no type table. The arithmetic is that of the `crate::sph::
+//! lammps_sph` functions in the same order, so the results are theirs bit
+//! for bit.
 
 use super::sph_table::{parse_numbers, TypeTable};
 use crate::comm::Fields;

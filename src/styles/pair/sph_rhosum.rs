@@ -4,7 +4,8 @@
 //! On a step `n` with `n % Nstep == 0` (the set-up of a run included), one
 //! pass sets, for every local atom `i` of a type the style computes,
 //! `rho_i = m_i W(0; h_ii) + sum_j m_j W(r_ij; h_ij)` over the neighbours
-//! with `r^2 < h_ij^2`, `W` the quartic kernel of
+//! with `r^2 < h_ij^2` (read from the engine's
+//! [`crate::neighbor::NearList`], in tag order), `W` the quartic kernel of
 //! [`crate::sph::lammps_sph::quartic_w`] (`QuarticW`); then the densities are forwarded
 //! to the halo atoms. On other steps the densities are left as they are.
 
