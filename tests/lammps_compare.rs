@@ -5,11 +5,8 @@
 //! different order (LAMMPS: half lists with newton on; talus: full lists,
 //! gathers), so they differ by round-off that the dynamics amplifies; the
 //! measured deviations at 100 steps are far below these tolerances
-//! (docs/lammps-comparison.md has the table). The shock tube is the
-//! exception: stock LAMMPS's `sph/idealgas` breaks the tube's mirror
-//! symmetry and the two programs part at ~1e-7 (its bounds are the measured
-//! deviations times 10). Skipped, with the reason, only where the LAMMPS
-//! venv cannot be installed.
+//! (docs/lammps-comparison.md has the table). Skipped, with the reason,
+//! only where the LAMMPS venv cannot be installed.
 
 mod lammps_support;
 
@@ -82,19 +79,10 @@ fn shear_flow_2d_matches_lammps() {
 
 #[test]
 fn shock_tube_matches_lammps() {
-    // Not to round-off: stock LAMMPS's sph/idealgas breaks the mirror
-    // symmetry of this tube at its second step (the two interfaces' first
-    // pairs differ by 2.7e-10 in velocity, as if its pair term depended on
-    // which atom of the pair its half list puts first), talus keeps it; the
-    // difference grows to the values measured at 100 steps: positions
-    // 9.0e-8 of the box, densities 8.6e-7, thermo 5.7e-6
-    // (docs/lammps-comparison.md). Bounds 10x above them.
-    let measured = Tolerance {
-        x: 1e-6,
-        rho: 1e-5,
-        thermo: 1e-4,
-    };
-    check("inputs/lammps-sph/shock_tube.in", "shock_tube", measured);
+    // One particle type for both gases: stock LAMMPS's sph/idealgas leaves
+    // the viscosity of type pair J I (I < J) unset, which breaks a two-type
+    // tube's mirror symmetry (docs/lammps-comparison.md).
+    check("inputs/lammps-sph/shock_tube.in", "shock_tube", STRICT);
 }
 
 #[test]
