@@ -38,6 +38,8 @@ fn create(args: &Args) -> Result<Box<dyn Pair>> {
         kernels: Vec::new(),
         uniform: None,
         stride: 1,
+        active: Vec::new(),
+        self_w: Vec::new(),
     }))
 }
 
@@ -53,6 +55,10 @@ pub struct SphRhosum {
     kernels: Vec<QuarticW>,
     uniform: Option<QuarticW>,
     stride: usize,
+    /// By type: whether the style computes some pair of it, and `W(0)` of
+    /// its own pair (the self term), if computed; set by `init`.
+    active: Vec<bool>,
+    self_w: Vec<Option<f64>>,
 }
 
 /// Local atoms per parallel task.
@@ -70,9 +76,9 @@ impl SphRhosum {
     fn density<K: Kernels>(&self, ctx: &PairContext, kernels: &K, i: usize) -> f64 {
         let a = &*ctx.atoms;
         let ti = a.kind[i];
-        let mut rho = match self.cut.get(ti, ti) {
-            Some(_) => a.mass[i] * kernels.of(ti, ti).at(0.0),
-            None => 0.0,
+        let mut rho = match self.self_w.get(ti as usize) {
+            Some(Some(w0)) => a.mass[i] * w0,
+            _ => 0.0,
         };
         let (js, rsqs) = ctx.near.iter(i);
         for (&j, &rsq) in js.iter().zip(rsqs) {
@@ -91,9 +97,8 @@ impl SphRhosum {
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|i| {
-                self.cut
-                    .type_active(ctx_ref.atoms.kind[i])
-                    .then(|| self.density(ctx_ref, kernels, i))
+                let active = self.active.get(ctx_ref.atoms.kind[i] as usize);
+                (active == Some(&true)).then(|| self.density(ctx_ref, kernels, i))
             })
             .collect();
         for (i, r) in rho.into_iter().enumerate() {
@@ -181,6 +186,15 @@ impl Pair for SphRhosum {
             .flat_map(|ti| (1..stride).map(move |tj| ti * stride + tj))
             .all(|k| Some(self.kernels[k]) == first);
         self.uniform = if uniform { first } else { None };
+        self.active = (0..stride as u32)
+            .map(|t| self.cut.type_active(t))
+            .collect();
+        self.self_w = (0..stride)
+            .map(|t| {
+                let w = self.kernels[t * stride + t];
+                (w.hsq > 0.0).then(|| w.at(0.0))
+            })
+            .collect();
         Ok(())
     }
 
