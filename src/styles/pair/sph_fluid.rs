@@ -42,6 +42,7 @@ use crate::sph::lammps_sph::{
 use crate::system::System;
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// What a style computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,6 +113,27 @@ pub struct SphFluid {
     factors: Vec<PairFactors>,
     uniform: Option<PairFactors>,
     stride: usize,
+    /// The per-atom records of the last pass, kept so that each pass
+    /// reuses the buffer instead of mapping a new one.
+    sites: SiteBuffer,
+}
+
+/// A buffer of [`Site`]s behind a lock (uncontended: passes run one at a
+/// time; the lock gives `&self` passes somewhere to write). Cloning gives
+/// an empty buffer.
+#[derive(Default)]
+struct SiteBuffer(Mutex<Vec<Site>>);
+
+impl Clone for SiteBuffer {
+    fn clone(&self) -> Self {
+        SiteBuffer::default()
+    }
+}
+
+impl std::fmt::Debug for SiteBuffer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SiteBuffer")
+    }
 }
 
 impl SphFluid {
@@ -126,6 +148,7 @@ impl SphFluid {
             factors: Vec::new(),
             uniform: None,
             stride: 1,
+            sites: SiteBuffer::default(),
         }
     }
 
@@ -197,12 +220,13 @@ impl SphFluid {
     }
 
     /// The per-atom state of every atom (local and halo).
-    fn sites(&self, ctx: &PairContext) -> Vec<Site> {
+    fn sites(&self, ctx: &PairContext, out: &mut Vec<Site>) {
         let a = &*ctx.atoms;
-        (0..a.len())
-            .into_par_iter()
+        out.resize(a.len(), Site::default());
+        out.par_iter_mut()
+            .enumerate()
             .with_min_len(CHUNK)
-            .map(|i| {
+            .for_each(|(i, out)| {
                 let (rho, m) = (a.rho[i], a.mass[i]);
                 let (p, c) = match self.law {
                     Law::Tait | Law::TaitMorris => match self.tait.get(a.kind[i] as usize) {
@@ -219,7 +243,7 @@ impl SphFluid {
                         (p / (rho * rho), c)
                     }
                 };
-                Site {
+                *out = Site {
                     x: a.x[i],
                     v: a.vest[i],
                     p,
@@ -227,9 +251,8 @@ impl SphFluid {
                     rho,
                     m,
                     kind: a.kind[i],
-                }
-            })
-            .collect()
+                };
+            });
     }
 
     /// The coefficients of every type pair, flat (`ti * stride + tj`), and
@@ -259,22 +282,22 @@ impl SphFluid {
                 self.style
             )));
         }
-        let sites = self.sites(ctx);
+        let mut sites = self.sites.0.lock().unwrap_or_else(|p| p.into_inner());
+        self.sites(ctx, &mut sites);
+        let sites = &sites[..];
         let table = Table {
             flat: &self.factors,
             stride: self.stride,
         };
         match (self.law, self.uniform) {
-            (Law::Tait | Law::IdealGas, Some(u)) => {
-                gather_all::<MONAGHAN>(ctx, &sites, &Uniform(u))
-            }
-            (Law::Tait | Law::IdealGas, None) => gather_all::<MONAGHAN>(ctx, &sites, &table),
-            (Law::TaitMorris, Some(u)) => gather_all::<MORRIS>(ctx, &sites, &Uniform(u)),
-            (Law::TaitMorris, None) => gather_all::<MORRIS>(ctx, &sites, &table),
-            (Law::HeatConduction, Some(u)) => gather_all::<HEAT>(ctx, &sites, &Uniform(u)),
-            (Law::HeatConduction, None) => gather_all::<HEAT>(ctx, &sites, &table),
-            (Law::Lj, Some(u)) => gather_all::<LJ>(ctx, &sites, &Uniform(u)),
-            (Law::Lj, None) => gather_all::<LJ>(ctx, &sites, &table),
+            (Law::Tait | Law::IdealGas, Some(u)) => gather_all::<MONAGHAN>(ctx, sites, &Uniform(u)),
+            (Law::Tait | Law::IdealGas, None) => gather_all::<MONAGHAN>(ctx, sites, &table),
+            (Law::TaitMorris, Some(u)) => gather_all::<MORRIS>(ctx, sites, &Uniform(u)),
+            (Law::TaitMorris, None) => gather_all::<MORRIS>(ctx, sites, &table),
+            (Law::HeatConduction, Some(u)) => gather_all::<HEAT>(ctx, sites, &Uniform(u)),
+            (Law::HeatConduction, None) => gather_all::<HEAT>(ctx, sites, &table),
+            (Law::Lj, Some(u)) => gather_all::<LJ>(ctx, sites, &Uniform(u)),
+            (Law::Lj, None) => gather_all::<LJ>(ctx, sites, &table),
         }
         Ok(())
     }

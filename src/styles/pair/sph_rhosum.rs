@@ -14,6 +14,7 @@ use super::sph_table::{parse_numbers, TypeTable};
 use crate::comm::Fields;
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
+use crate::neighbor::NearList;
 use crate::run::{ArgError, Pair, PairContext, RunError, TypeMask, WallTable};
 use crate::sph::lammps_sph::QuarticW;
 use crate::system::atoms::Atoms;
@@ -73,46 +74,57 @@ impl SphRhosum {
     /// its types' cutoff adds an exact zero, so the sum is that of the
     /// pairs within it, in list order.
     #[inline(always)]
-    fn density<K: Kernels>(&self, ctx: &PairContext, kernels: &K, i: usize) -> f64 {
-        let a = &*ctx.atoms;
-        let ti = a.kind[i];
+    fn density<K: Kernels>(&self, atoms: AtomsRead, near: &NearList, kernels: &K, i: usize) -> f64 {
+        let ti = atoms.kind[i];
         let mut rho = match self.self_w.get(ti as usize) {
-            Some(Some(w0)) => a.mass[i] * w0,
+            Some(Some(w0)) => atoms.mass[i] * w0,
             _ => 0.0,
         };
-        let (js, rsqs) = ctx.near.iter(i);
+        let (js, rsqs) = near.iter(i);
         for (&j, &rsq) in js.iter().zip(rsqs) {
             let j = j as usize;
-            let w = kernels.of(ti, kernels.kind(a, j));
-            let term = a.mass[j] * w.at(rsq);
+            let w = kernels.of(ti, kernels.kind(atoms.kind, j));
+            let term = atoms.mass[j] * w.at(rsq);
             rho += if rsq < w.hsq { term } else { 0.0 };
         }
         rho
     }
 
-    /// Sets the density of every local atom of a type the style computes.
+    /// Sets the density of every local atom of a type the style computes
+    /// (in place: the sums read masses, types and the near list only).
     fn densities<K: Kernels>(&self, ctx: &mut PairContext, kernels: &K) {
-        let ctx_ref = &*ctx;
-        let rho: Vec<Option<f64>> = (0..ctx.atoms.nlocal)
-            .into_par_iter()
+        let near = ctx.near;
+        let Atoms {
+            nlocal,
+            kind,
+            mass,
+            rho,
+            ..
+        } = &mut *ctx.atoms;
+        let atoms = AtomsRead { kind, mass };
+        rho[..*nlocal]
+            .par_iter_mut()
+            .enumerate()
             .with_min_len(CHUNK)
-            .map(|i| {
-                let active = self.active.get(ctx_ref.atoms.kind[i] as usize);
-                (active == Some(&true)).then(|| self.density(ctx_ref, kernels, i))
-            })
-            .collect();
-        for (i, r) in rho.into_iter().enumerate() {
-            if let Some(r) = r {
-                ctx.atoms.rho[i] = r;
-            }
-        }
+            .for_each(|(i, r)| {
+                if self.active.get(atoms.kind[i] as usize) == Some(&true) {
+                    *r = self.density(atoms, near, kernels, i);
+                }
+            });
     }
+}
+
+/// What the density sums read of the atoms (local and halo).
+#[derive(Clone, Copy)]
+struct AtomsRead<'a> {
+    kind: &'a [u32],
+    mass: &'a [f64],
 }
 
 /// Where the loop finds the kernel of a pair of types.
 trait Kernels: Sync {
     /// The type of atom `j` (not read when every pair has one kernel).
-    fn kind(&self, a: &Atoms, j: usize) -> u32;
+    fn kind(&self, kind: &[u32], j: usize) -> u32;
     fn of(&self, ti: u32, tj: u32) -> &QuarticW;
 }
 
@@ -121,7 +133,7 @@ struct Uniform(QuarticW);
 
 impl Kernels for Uniform {
     #[inline(always)]
-    fn kind(&self, _a: &Atoms, _j: usize) -> u32 {
+    fn kind(&self, _kind: &[u32], _j: usize) -> u32 {
         0
     }
     #[inline(always)]
@@ -138,8 +150,8 @@ struct Table<'a> {
 
 impl Kernels for Table<'_> {
     #[inline(always)]
-    fn kind(&self, a: &Atoms, j: usize) -> u32 {
-        a.kind[j]
+    fn kind(&self, kind: &[u32], j: usize) -> u32 {
+        kind[j]
     }
     #[inline(always)]
     fn of(&self, ti: u32, tj: u32) -> &QuarticW {
