@@ -38,15 +38,51 @@ fn lucy_norm(dim: usize) -> f64 {
 /// `-12 n_d (h - r)^2 / h^(d + 4)`.
 #[inline]
 pub fn lucy_dw_over_r(r: f64, h: f64, dim: usize) -> f64 {
-    let t = h - r;
-    let ih = 1.0 / h;
-    let ih2 = ih * ih;
-    let scale = if dim == 3 {
-        ih2 * ih2 * ih2 * ih
-    } else {
-        ih2 * ih2 * ih2
+    LucyGrad::new(h, dim).at(r)
+}
+
+/// [`lucy_dw_over_r`] with the factors of one cutoff computed once (the
+/// same operations in the same order, so the same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LucyGrad {
+    /// The cutoff `h`.
+    pub h: f64,
+    /// `-12 n_d`.
+    a: f64,
+    /// `1/h^(d + 4)`.
+    scale: f64,
+}
+
+impl LucyGrad {
+    /// All factors zero (a placeholder for pairs that are not computed).
+    pub const ZERO: LucyGrad = LucyGrad {
+        h: 0.0,
+        a: 0.0,
+        scale: 0.0,
     };
-    -12.0 * lucy_norm(dim) * t * t * scale
+
+    /// The factors for cutoff `h` in `dim` dimensions.
+    pub fn new(h: f64, dim: usize) -> Self {
+        let ih = 1.0 / h;
+        let ih2 = ih * ih;
+        let scale = if dim == 3 {
+            ih2 * ih2 * ih2 * ih
+        } else {
+            ih2 * ih2 * ih2
+        };
+        LucyGrad {
+            h,
+            a: -12.0 * lucy_norm(dim),
+            scale,
+        }
+    }
+
+    /// `(dW/dr)/r` at distance `r < h`.
+    #[inline(always)]
+    pub fn at(&self, r: f64) -> f64 {
+        let t = self.h - r;
+        self.a * t * t * self.scale
+    }
 }
 
 /// `n_d h^d` of the quartic kernel `(1 - r^2/h^2)^4` (2D `5/pi`, 3D
@@ -63,12 +99,50 @@ fn quartic_norm(dim: usize) -> f64 {
 /// `rsq < h^2`: `n_d (1 - r^2/h^2)^4 / h^d`.
 #[inline]
 pub fn quartic_w(rsq: f64, h: f64, dim: usize) -> f64 {
-    let ih = 1.0 / h;
-    let ih2 = ih * ih;
-    let t = 1.0 - rsq * ih2;
-    let t2 = t * t;
-    let scale = if dim == 3 { ih2 * ih } else { ih2 };
-    quartic_norm(dim) * t2 * t2 * scale
+    QuarticW::new(h, dim).at(rsq)
+}
+
+/// [`quartic_w`] with the factors of one cutoff computed once (the same
+/// operations in the same order, so the same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QuarticW {
+    /// `h^2`.
+    pub hsq: f64,
+    norm: f64,
+    ih2: f64,
+    scale: f64,
+}
+
+impl QuarticW {
+    /// A kernel that no distance reaches (`hsq = -inf`), for pairs that
+    /// are not computed.
+    pub const NEVER: QuarticW = QuarticW {
+        hsq: f64::NEG_INFINITY,
+        norm: 0.0,
+        ih2: 0.0,
+        scale: 0.0,
+    };
+
+    /// The factors for cutoff `h` in `dim` dimensions.
+    pub fn new(h: f64, dim: usize) -> Self {
+        let ih = 1.0 / h;
+        let ih2 = ih * ih;
+        QuarticW {
+            hsq: h * h,
+            norm: quartic_norm(dim),
+            ih2,
+            scale: if dim == 3 { ih2 * ih } else { ih2 },
+        }
+    }
+
+    /// `W` at squared distance `rsq < h^2` (a meaningless positive number
+    /// beyond: callers select on `rsq < hsq`).
+    #[inline(always)]
+    pub fn at(&self, rsq: f64) -> f64 {
+        let t = 1.0 - rsq * self.ih2;
+        let t2 = t * t;
+        self.norm * t2 * t2 * self.scale
+    }
 }
 
 /// The Tait constant `B = c0^2 rho0 / 7`.
@@ -117,12 +191,85 @@ pub fn monaghan_viscosity(
     rho_i: f64,
     rho_j: f64,
 ) -> f64 {
-    if vr < 0.0 {
-        let mu = h * vr / (rsq + 0.01 * h * h);
-        -alpha * (ci + cj) * mu / (rho_i + rho_j)
-    } else {
-        0.0
+    Monaghan::new(alpha, h).at(ci + cj, vr, rsq, rho_i + rho_j)
+}
+
+/// [`monaghan_viscosity`] with the factors of one pair of types computed
+/// once (the same operations in the same order, so the same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Monaghan {
+    /// `-alpha`.
+    neg_alpha: f64,
+    h: f64,
+    /// `0.01 h^2`.
+    eps: f64,
+}
+
+impl Monaghan {
+    /// All factors zero (a placeholder for pairs that are not computed).
+    pub const ZERO: Monaghan = Monaghan {
+        neg_alpha: 0.0,
+        h: 0.0,
+        eps: 0.0,
+    };
+
+    /// The factors for viscosity `alpha` and cutoff `h`.
+    pub fn new(alpha: f64, h: f64) -> Self {
+        Monaghan {
+            neg_alpha: -alpha,
+            h,
+            eps: 0.01 * h * h,
+        }
     }
+
+    /// `Pi_ij` from `c_i + c_j`, `vr`, `r^2` and `rho_i + rho_j`; both
+    /// branches are evaluated and one selected (no unpredictable jump).
+    #[inline(always)]
+    pub fn at(&self, c_sum: f64, vr: f64, rsq: f64, rho_sum: f64) -> f64 {
+        let mu = self.h * vr / (rsq + self.eps);
+        let pi = self.neg_alpha * c_sum * mu / rho_sum;
+        if vr < 0.0 {
+            pi
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The Lennard-Jones equation of state of `pair_style sph/lj`: Ree's
+/// (1980) fit of the Helmholtz free energy `A` of the LJ fluid (`epsilon =
+/// sigma = 1`) in `x = rho beta^(1/4)`, `beta = 1/T`, `T = e/cv`. With
+/// `A1 = d(A/NkT)/dx` and `A2 = d2(A/NkT)/dx2`,
+/// `p = rho T (1 + x A1)` and `c^2 = dp/drho = T (1 + 2 x A1 + x^2 A2)`
+/// (`c = 0` where `c^2 <= 0`). Returns `(p, c)`.
+pub fn lj_eos(rho: f64, e: f64, cv: f64) -> (f64, f64) {
+    let t = e / cv;
+    let beta = 1.0 / t;
+    let sb = beta.sqrt();
+    let x = rho * sb.sqrt();
+    let (x2, x3) = (x * x, x * x * x);
+    let x4 = x2 * x2;
+    let a1 = 3.629 + 7.264 * x + 10.4925 * x2 + 11.46 * x3 + 2.176 * x4 * x4 * x
+        - beta * (3.492 - 18.698 * x + 35.505 * x2 - 31.816 * x3 + 11.195 * x4)
+        - sb * (5.369 + 13.16 * x + 18.525 * x2 - 17.076 * x3 + 9.32 * x4);
+    let a2 = 7.264
+        + 20.985 * x
+        + 34.38 * x2
+        + 19.584 * x4 * x4
+        + beta * (18.698 - 71.01 * x + 95.448 * x2 - 44.78 * x3)
+        - sb * (13.16 + 37.05 * x - 51.228 * x2 + 37.28 * x3);
+    let p = rho * t * (1.0 + a1 * x);
+    let c2 = t * (1.0 + 2.0 * a1 * x + a2 * x * x);
+    (p, if c2 > 0.0 { c2.sqrt() } else { 0.0 })
+}
+
+/// The long-range correction `sph/lj` adds to each particle's `p/rho^2`
+/// in a pair with cutoff `h` (an LJ fluid whose cutoff is `h`):
+/// `-11.1701 (h^-9 - 1.5 h^-3)`.
+pub fn lj_long_range_correction(h: f64) -> f64 {
+    let ih = 1.0 / h;
+    let ih3 = ih * ih * ih;
+    -11.1701 * (ih3 * ih3 * ih3 - 1.5 * ih3)
 }
 
 /// The factor `2 nu m_i m_j F / (rho_i rho_j)` of the Morris viscous force
@@ -220,5 +367,37 @@ mod tests {
         assert!((ideal_gas_p_over_rho2(2.5, 1.0, 2.0) - 0.5).abs() < 1e-16);
         assert_eq!(ideal_gas_sound_speed(2.5, 1.0), 1.0);
         assert_eq!(morris_factor(1.0, 1.0, 2.0, 1.0, 4.0, -3.0), -3.0);
+    }
+
+    #[test]
+    fn lj_sound_speed_is_dp_drho() {
+        // c^2 = (dp/drho)_T: a central difference of p (step 1e-5, error
+        // ~1e-10 relative) checks the two polynomials against each other.
+        for (rho, e) in [(0.3, 1.5), (0.7, 2.0), (0.9, 3.0)] {
+            let (_, c) = lj_eos(rho, e, 1.0);
+            let d = 1e-5;
+            let dp = (lj_eos(rho + d, e, 1.0).0 - lj_eos(rho - d, e, 1.0).0) / (2.0 * d);
+            assert!(
+                (c * c - dp).abs() < 1e-8 * dp.abs(),
+                "{rho} {e}: {} {dp}",
+                c * c
+            );
+        }
+    }
+
+    #[test]
+    fn lj_dilute_limit_is_ideal_gas() {
+        // p = rho T (1 + x A1) with x -> 0; T = e/cv = 2 / 1.
+        let (p, _) = lj_eos(1e-9, 2.0, 1.0);
+        assert!((p / (1e-9 * 2.0) - 1.0).abs() < 1e-8, "{p}");
+        // cv scales the temperature: e = 4, cv = 2 is the same state.
+        assert_eq!(lj_eos(0.5, 4.0, 2.0), lj_eos(0.5, 2.0, 1.0));
+    }
+
+    #[test]
+    fn lj_correction_vanishes_where_h6_is_two_thirds() {
+        // h^-9 = 1.5 h^-3 at h^6 = 2/3; at h = 1: -11.1701 (1 - 1.5).
+        assert!(lj_long_range_correction(1.5f64.powf(-1.0 / 6.0)).abs() < 1e-13);
+        assert!((lj_long_range_correction(1.0) - 5.58505).abs() < 1e-12);
     }
 }
