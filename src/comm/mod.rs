@@ -93,7 +93,7 @@ impl Fields {
     pub const PRESSURE: Fields = Fields(1 << 7);
     /// Stress tensor (Eq. 2).
     pub const STRESS: Fields = Fields(1 << 8);
-    /// Strain-rate tensor and its norm.
+    /// Strain-rate norm |D| (Eq. 2).
     pub const STRAIN: Fields = Fields(1 << 9);
     /// Friction coefficient and dilatancy (Eqs. 10-11).
     pub const MU: Fields = Fields(1 << 10);

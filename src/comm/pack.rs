@@ -99,7 +99,6 @@ pub fn pack_fields(
         put9(buf, &atoms.stress[i]);
     }
     if fields.contains(Fields::STRAIN) {
-        put9(buf, &atoms.strain[i]);
         buf.push(atoms.strain_rate[i]);
     }
     if fields.contains(Fields::VGRAD) {
@@ -154,7 +153,6 @@ pub fn unpack_fields(atoms: &mut Atoms, j: usize, fields: Fields, r: &mut Reader
         atoms.stress[j] = r.nine();
     }
     if fields.contains(Fields::STRAIN) {
-        atoms.strain[j] = r.nine();
         atoms.strain_rate[j] = r.one();
     }
     if fields.contains(Fields::VGRAD) {
@@ -222,7 +220,6 @@ mod tests {
         a.rho_sum[0] = 1499.0;
         a.pressure[0] = 12.0;
         a.stress[0] = Matrix3::from_fn(|i, j| (3 * i + j) as f64);
-        a.strain[0] = Matrix3::from_fn(|i, j| (i + 2 * j) as f64);
         a.vgrad[0] = Matrix3::from_fn(|i, j| (5 * i + j) as f64);
         a.strain_rate[0] = 0.25;
         a.mu[0] = 0.3;

@@ -34,7 +34,6 @@ macro_rules! per_atom_fields {
             mu,
             beta,
             stress,
-            strain,
             vgrad,
             wall,
             wall_dist,
@@ -92,10 +91,9 @@ pub struct Atoms {
     pub beta: Vec<f64>,
     /// Cauchy stress (Eq. 2).
     pub stress: Vec<Matrix3<f64>>,
-    /// Full strain-rate tensor D (Eq. 2), kept for walls and output.
-    pub strain: Vec<Matrix3<f64>>,
     /// Velocity gradient `L_ij = dv_i/dx_j` (Eq. 16) of the last stress
-    /// pass, kept for the hourglass control (`sph::hourglass`).
+    /// pass: the force pass takes `D = L + L^T` from it (walls, Eq. 2) and
+    /// the hourglass control (`sph::hourglass`) the residual velocity.
     pub vgrad: Vec<Matrix3<f64>>,
     /// Wall surface of a wall particle: 0 for none, else 1 + the index of
     /// the surface in the run's wall table (set by `fix sph/wall`).
@@ -167,7 +165,6 @@ impl Atoms {
         self.mu.push(0.0);
         self.beta.push(0.0);
         self.stress.push(Matrix3::zeros());
-        self.strain.push(Matrix3::zeros());
         self.vgrad.push(Matrix3::zeros());
         self.wall.push(0);
         self.wall_dist.push(0.0);

@@ -42,7 +42,7 @@ use crate::sph::{
     TimestepLimits, Wall, WallPairRule, WallStressMode, DEFAULT_ALPHA, DEFAULT_CHI_MAX,
     DEFAULT_ETA, DEFAULT_WALL_RHO0_FACTOR,
 };
-use crate::sph::{RigidRegime, DEFAULT_RIGID_STEPS};
+use crate::sph::{strain_rate as strain_rate_tensor, RigidRegime, DEFAULT_RIGID_STEPS};
 use crate::system::atoms::Atoms;
 use crate::system::region::Region;
 use crate::system::System;
@@ -893,7 +893,6 @@ impl SphGranular {
             wall,
             wall_dist,
             wall_vel,
-            strain,
             strain_rate,
             pressure,
             mu,
@@ -935,7 +934,6 @@ impl SphGranular {
         let mut near_wall = self.near_wall();
         near_wall.resize(n, true);
         (
-            &mut strain[..n],
             &mut strain_rate[..n],
             &mut pressure[..n],
             &mut mu[..n],
@@ -949,13 +947,12 @@ impl SphGranular {
             .with_min_len(CHUNK)
             .for_each_init(
                 Pairs::default,
-                |pairs, (a, (d_out, norm_out, p_out, mu_out, beta_out, s_out, near_out, l_out))| {
+                |pairs, (a, (norm_out, p_out, mu_out, beta_out, s_out, near_out, l_out))| {
                     let model = self.model(kind[a]);
                     let rho_a = rho[a];
                     let material = &model.material;
                     if model.wall.is_some() {
                         let p = material.eos().pressure(rho_a);
-                        *d_out = Matrix3::zeros();
                         *norm_out = 0.0;
                         *p_out = p;
                         *mu_out = 0.0;
@@ -1031,7 +1028,6 @@ impl SphGranular {
                             }
                         }
                     };
-                    *d_out = strain.tensor;
                     *l_out = l;
                     *norm_out = strain.norm;
                     *p_out = p;
@@ -1063,7 +1059,6 @@ impl SphGranular {
             rho,
             pressure,
             stress,
-            strain,
             strain_rate,
             kind,
             wall,
@@ -1086,7 +1081,7 @@ impl SphGranular {
             &wall_dist[..na],
             &wall_vel[..na],
         );
-        let (strain, strain_rate, vgrad) = (&*strain, &*strain_rate, &vgrad[..na]);
+        let (strain_rate, vgrad) = (&*strain_rate, &vgrad[..na]);
         // Sound speeds and 1/rho^2 from pass 2 (rho has not changed since).
         let aux = self.aux();
         let aux = &aux[..na];
@@ -1135,12 +1130,14 @@ impl SphGranular {
                 let alpha_a = alpha_of_type[ta as usize];
                 let sigma_a = Sym3::from_upper(&stress[a]);
                 let s_a = s_all[a];
+                // D from this step's L (pass 2 computed it the same way).
+                let d_tensor = strain_rate_tensor(&vgrad[a]);
                 let strain_a = StrainRate {
-                    tensor: strain[a],
+                    tensor: d_tensor,
                     norm: strain_rate[a],
-                    trace: strain[a].trace(),
+                    trace: d_tensor.trace(),
                 };
-                let d_a = Sym3::from_upper(&strain[a]);
+                let d_a = Sym3::from_upper(&d_tensor);
                 let p_a = pressure[a];
                 let gdt = shear_of_type[ta as usize].map_or(0.0, |r| r.flow_scale(ctx_dt));
                 // Shear stress of a stress with memory (projected onto the
