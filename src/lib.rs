@@ -8,6 +8,8 @@
 // Diagnostics are large (location, hint, chain) but only travel on the error
 // path of script handling, never through particle loops.
 #![allow(clippy::result_large_err)]
+// Every public item carries rustdoc (issue 3: library use).
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod analyze;

@@ -3,11 +3,15 @@
 use super::diagnostics::{Diagnostic, Result};
 use super::source::SrcText;
 use pest::Parser;
-use pest_derive::Parser;
 
-#[derive(Parser)]
-#[grammar = "../grammar/lammps.pest"]
-struct LineGrammar;
+/// The generated parser and its `Rule` enum (undocumented generated code).
+mod grammar {
+    #![allow(missing_docs)]
+    #[derive(pest_derive::Parser)]
+    #[grammar = "../grammar/lammps.pest"]
+    pub struct LineGrammar;
+}
+use grammar::{LineGrammar, Rule};
 
 /// A `$` reference found outside quotes.
 #[derive(Debug, Clone, PartialEq, Eq)]
