@@ -4,8 +4,9 @@
 //! On a step `n` with `n % Nstep == 0` (the set-up of a run included), one
 //! pass sets, for every local atom `i` of a type the style computes,
 //! `rho_i = m_i W(0; h_ii) + sum_j m_j W(r_ij; h_ij)` over the neighbours
-//! with `r^2 < h_ij^2`, `W` the quartic kernel of
-//! [`crate::sph::lammps_sph::quartic_w`]; then the densities are forwarded
+//! with `r^2 < h_ij^2` (read from the engine's
+//! [`crate::neighbor::NearList`], in tag order), `W` the quartic kernel of
+//! [`crate::sph::lammps_sph::quartic_w`] (`QuarticW`); then the densities are forwarded
 //! to the halo atoms. On other steps the densities are left as they are.
 
 use super::registry::PairStyleEntry;
@@ -13,8 +14,10 @@ use super::sph_table::{parse_numbers, TypeTable};
 use crate::comm::Fields;
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
+use crate::neighbor::NearList;
 use crate::run::{ArgError, Pair, PairContext, RunError, TypeMask, WallTable};
-use crate::sph::lammps_sph::quartic_w;
+use crate::sph::lammps_sph::QuarticW;
+use crate::system::atoms::Atoms;
 use crate::system::System;
 use rayon::prelude::*;
 
@@ -33,6 +36,11 @@ fn create(args: &Args) -> Result<Box<dyn Pair>> {
         nstep,
         cut: TypeTable::new(),
         dimension: 3,
+        kernels: Vec::new(),
+        uniform: None,
+        stride: 1,
+        active: Vec::new(),
+        self_w: Vec::new(),
     }))
 }
 
@@ -42,28 +50,114 @@ pub struct SphRhosum {
     nstep: u64,
     cut: TypeTable<f64>,
     dimension: usize,
+    /// The kernel of every type pair, flat (`ti * stride + tj`; `hsq =
+    /// -inf` for pairs not computed), and the one kernel when every pair
+    /// has it; set by `init`.
+    kernels: Vec<QuarticW>,
+    uniform: Option<QuarticW>,
+    stride: usize,
+    /// By type: whether the style computes some pair of it, and `W(0)` of
+    /// its own pair (the self term), if computed; set by `init`.
+    active: Vec<bool>,
+    self_w: Vec<Option<f64>>,
 }
 
+/// Local atoms per parallel task.
+const CHUNK: usize = 256;
+
+/// A kernel that no distance reaches.
+const NONE: QuarticW = QuarticW::NEVER;
+
 impl SphRhosum {
-    /// The density of local atom `i`.
-    fn density(&self, ctx: &PairContext, i: usize) -> f64 {
-        let a = &*ctx.atoms;
-        let ti = a.kind[i];
-        let mut rho = match self.cut.get(ti, ti) {
-            Some(&h) => a.mass[i] * quartic_w(0.0, h, self.dimension),
-            None => 0.0,
+    /// The density of local atom `i` from its neighbours within the cutoff
+    /// (`near`, with their squared distances), branch-free: a pair beyond
+    /// its types' cutoff adds an exact zero, so the sum is that of the
+    /// pairs within it, in list order.
+    #[inline(always)]
+    fn density<K: Kernels>(&self, atoms: AtomsRead, near: &NearList, kernels: &K, i: usize) -> f64 {
+        let ti = atoms.kind[i];
+        let mut rho = match self.self_w.get(ti as usize) {
+            Some(Some(w0)) => atoms.mass[i] * w0,
+            _ => 0.0,
         };
-        for &j in ctx.neighbors.iter(i) {
+        let (js, rsqs) = near.iter(i);
+        for (&j, &rsq) in js.iter().zip(rsqs) {
             let j = j as usize;
-            let Some(&h) = self.cut.get(ti, a.kind[j]) else {
-                continue;
-            };
-            let rsq = (a.x[i] - a.x[j]).norm_squared();
-            if rsq < h * h {
-                rho += a.mass[j] * quartic_w(rsq, h, self.dimension);
-            }
+            let w = kernels.of(ti, kernels.kind(atoms.kind, j));
+            let term = atoms.mass[j] * w.at(rsq);
+            rho += if rsq < w.hsq { term } else { 0.0 };
         }
         rho
+    }
+
+    /// Sets the density of every local atom of a type the style computes
+    /// (in place: the sums read masses, types and the near list only).
+    fn densities<K: Kernels>(&self, ctx: &mut PairContext, kernels: &K) {
+        let near = ctx.near;
+        let Atoms {
+            nlocal,
+            kind,
+            mass,
+            rho,
+            ..
+        } = &mut *ctx.atoms;
+        let atoms = AtomsRead { kind, mass };
+        rho[..*nlocal]
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(CHUNK)
+            .for_each(|(i, r)| {
+                if self.active.get(atoms.kind[i] as usize) == Some(&true) {
+                    *r = self.density(atoms, near, kernels, i);
+                }
+            });
+    }
+}
+
+/// What the density sums read of the atoms (local and halo).
+#[derive(Clone, Copy)]
+struct AtomsRead<'a> {
+    kind: &'a [u32],
+    mass: &'a [f64],
+}
+
+/// Where the loop finds the kernel of a pair of types.
+trait Kernels: Sync {
+    /// The type of atom `j` (not read when every pair has one kernel).
+    fn kind(&self, kind: &[u32], j: usize) -> u32;
+    fn of(&self, ti: u32, tj: u32) -> &QuarticW;
+}
+
+/// One kernel for every pair of types.
+struct Uniform(QuarticW);
+
+impl Kernels for Uniform {
+    #[inline(always)]
+    fn kind(&self, _kind: &[u32], _j: usize) -> u32 {
+        0
+    }
+    #[inline(always)]
+    fn of(&self, _ti: u32, _tj: u32) -> &QuarticW {
+        &self.0
+    }
+}
+
+/// Kernels by pair of types.
+struct Table<'a> {
+    flat: &'a [QuarticW],
+    stride: usize,
+}
+
+impl Kernels for Table<'_> {
+    #[inline(always)]
+    fn kind(&self, kind: &[u32], j: usize) -> u32 {
+        kind[j]
+    }
+    #[inline(always)]
+    fn of(&self, ti: u32, tj: u32) -> &QuarticW {
+        self.flat
+            .get(ti as usize * self.stride + tj as usize)
+            .unwrap_or(&NONE)
     }
 }
 
@@ -88,7 +182,32 @@ impl Pair for SphRhosum {
 
     fn init(&mut self, system: &System, _walls: &WallTable) -> std::result::Result<(), RunError> {
         self.dimension = system.dimension;
-        self.cut.build(system.ntypes, "sph/rhosum")
+        self.cut.build(system.ntypes, "sph/rhosum")?;
+        let stride = system.ntypes + 1;
+        self.stride = stride;
+        self.kernels = (0..stride * stride)
+            .map(
+                |k| match self.cut.get((k / stride) as u32, (k % stride) as u32) {
+                    Some(&h) => QuarticW::new(h, self.dimension),
+                    None => NONE,
+                },
+            )
+            .collect();
+        let first = self.kernels.get(stride + 1).copied();
+        let uniform = (1..stride)
+            .flat_map(|ti| (1..stride).map(move |tj| ti * stride + tj))
+            .all(|k| Some(self.kernels[k]) == first);
+        self.uniform = if uniform { first } else { None };
+        self.active = (0..stride as u32)
+            .map(|t| self.cut.type_active(t))
+            .collect();
+        self.self_w = (0..stride)
+            .map(|t| {
+                let w = self.kernels[t * stride + t];
+                (w.hsq > 0.0).then(|| w.at(0.0))
+            })
+            .collect();
+        Ok(())
     }
 
     fn passes(&self) -> usize {
@@ -99,18 +218,19 @@ impl Pair for SphRhosum {
         if self.nstep == 0 || !ctx.force_step.is_multiple_of(self.nstep) {
             return Ok(());
         }
-        let n = ctx.atoms.nlocal;
-        let rho: Vec<Option<f64>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                self.cut
-                    .type_active(ctx.atoms.kind[i])
-                    .then(|| self.density(ctx, i))
-            })
-            .collect();
-        for (i, r) in rho.into_iter().enumerate() {
-            if let Some(r) = r {
-                ctx.atoms.rho[i] = r;
+        if !ctx.near.covers(self.cutoff()) {
+            return Err(RunError::Setup(
+                "sph/rhosum: the engine built no near list".to_string(),
+            ));
+        }
+        match self.uniform {
+            Some(w) => self.densities(ctx, &Uniform(w)),
+            None => {
+                let table = Table {
+                    flat: &self.kernels,
+                    stride: self.stride,
+                };
+                self.densities(ctx, &table)
             }
         }
         Ok(())
@@ -118,6 +238,10 @@ impl Pair for SphRhosum {
 
     fn forward_after(&self, _k: usize) -> Fields {
         Fields::RHO
+    }
+
+    fn near_cutoff(&self) -> Option<f64> {
+        Some(self.cutoff())
     }
 
     fn restrict(&mut self, mask: &TypeMask) {
