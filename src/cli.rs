@@ -263,8 +263,8 @@ pub fn main_with_args(args: &[String]) -> i32 {
 
 fn interpret(args: &[String]) -> i32 {
     match args.first().map(String::as_str) {
-        Some("analyze") => return crate::analyze::main(&args[1..]),
-        Some("plot") => return crate::plot::main(&args[1..]),
+        Some("analyze") => return report(crate::analyze::run(&args[1..])),
+        Some("plot") => return report(crate::plot::run(&args[1..])),
         _ => {}
     }
     let cl = match CommandLine::parse(args) {
@@ -367,6 +367,21 @@ fn run(sim: &mut Simulation, cl: &CommandLine) -> i32 {
             } else if sim.console.writer {
                 eprint!("{text}");
             }
+            1
+        }
+    }
+}
+
+/// Prints the output of a subcommand (`talus analyze`, `talus plot`) or its
+/// diagnostic, and returns the exit status (0, or 1 on any error).
+fn report(result: std::result::Result<String, crate::input::diagnostics::Diagnostic>) -> i32 {
+    match result {
+        Ok(out) => {
+            print!("{out}");
+            0
+        }
+        Err(e) => {
+            eprint!("{e}");
             1
         }
     }

@@ -76,18 +76,3 @@ pub fn run(args: &[String]) -> Result<String, Diagnostic> {
     })?;
     Ok(format!("figure written to {}\n", spec.out))
 }
-
-/// Runs `talus plot ARGS...`; prints the result or the diagnostic and
-/// returns the exit status (0, or 1 on any error).
-pub fn main(args: &[String]) -> i32 {
-    match run(args) {
-        Ok(out) => {
-            print!("{out}");
-            0
-        }
-        Err(e) => {
-            eprint!("{e}");
-            1
-        }
-    }
-}
