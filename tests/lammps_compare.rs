@@ -1,6 +1,6 @@
 //! talus against stock LAMMPS on the scripts of `inputs/lammps-sph/`: after
 //! 100 steps the positions agree to 1e-9 of the box length, the densities
-//! to 1e-9 relative, and the thermo columns to 1e-8 of each column's
+//! and the internal energies to 1e-9 relative, and the thermo columns to 1e-8 of each column's
 //! largest magnitude. The two programs sum the same pair terms in a
 //! different order (LAMMPS: half lists with newton on; talus: full lists,
 //! gathers), so they differ by round-off that the dynamics amplifies; the
@@ -12,11 +12,13 @@ mod lammps_support;
 
 use lammps_support::*;
 
-/// Tolerances: positions (of the box length), densities (relative), thermo
-/// columns (of each column's largest magnitude).
+/// Tolerances: positions (of the box length), densities (relative),
+/// internal energies (of the largest |e|), thermo columns (of each
+/// column's largest magnitude).
 struct Tolerance {
     x: f64,
     rho: f64,
+    e: f64,
     thermo: f64,
 }
 
@@ -24,6 +26,7 @@ struct Tolerance {
 const STRICT: Tolerance = Tolerance {
     x: 1e-9,
     rho: 1e-9,
+    e: 1e-9,
     thermo: 1e-8,
 };
 
@@ -51,6 +54,7 @@ fn check(script: &str, name: &str, tol: Tolerance) {
         d.x
     );
     assert!(d.rho < tol.rho, "{name}: densities differ by {:e}", d.rho);
+    assert!(d.e < tol.e, "{name}: internal energies differ by {:e}", d.e);
     assert!(t < tol.thermo, "{name}: thermo columns differ by {t:e}");
 }
 
@@ -88,4 +92,14 @@ fn shock_tube_matches_lammps() {
 #[test]
 fn lj_fluid_3d_matches_lammps() {
     check("inputs/lammps-sph/lj_fluid_3d.in", "lj_fluid_3d", STRICT);
+}
+
+#[test]
+fn heat_conduction_3d_matches_lammps() {
+    // Particles at rest exchanging energy only: e is the field that moves.
+    check(
+        "inputs/lammps-sph/heat_conduction_3d.in",
+        "heat_conduction_3d",
+        STRICT,
+    );
 }

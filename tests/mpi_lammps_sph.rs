@@ -71,3 +71,8 @@ fn shock_tube_is_bitwise_the_same_for_threads_and_ranks() {
 fn lj_fluid_3d_is_bitwise_the_same_for_threads_and_ranks() {
     check("lsph-lj", "lj_fluid_3d.in", &[("nsteps", "60")]);
 }
+
+#[test]
+fn heat_conduction_3d_is_bitwise_the_same_for_threads_and_ranks() {
+    check("lsph-heat", "heat_conduction_3d.in", &[("nsteps", "60")]);
+}
