@@ -6,34 +6,17 @@ use talus::input::source::SourceFile;
 use talus::output::console::{Capture, Console};
 use talus::simulation::{Options, Simulation};
 
-const SCRIPT: &str = "\
-units           si
-boundary        p p f
-atom_style      sph
-variable        dx equal 0.01
-lattice         sc ${dx}
-region          box block 0 6 0 4 -3 20
-create_box      2 box
-region          floor block INF INF INF INF -3 -0.5
-region          layer block INF INF INF INF 0 7
-create_atoms    2 region floor
-create_atoms    1 region layer
-mass            * $(1550*v_dx^3)
-set             type * sph/rho 1550
-group           wall type 2
-group           grain type 1
-region          surface block INF INF INF INF INF $(-0.5*v_dx) units box
-pair_style      sph/granular $(1.2*v_dx)
-pair_coeff      * * rho0 1550 kappa 1e5 mu_s 0.268 mu_p 0.557 dstar 15
-pair_coeff      2 2 wall yes
-neighbor        0.003 bin
-fix             w wall sph/wall surface
-fix             g grain gravity 9.81 chute 24
-fix             i grain sph/granular
-fix             dt all dt/sph
-thermo          100
-run             400 post no
-";
+mod common;
+
+/// The layer of `common::LAYER`, longer (6 spacings), deeper (7 layers,
+/// box to 20) and steeper (24 deg), run for 400 steps.
+fn script() -> String {
+    format!(
+        "variable lx index 6\nvariable zhi index 20\nvariable ltop index 7\n\
+         variable chute index 24\n{}thermo 100\nrun 400 post no\n",
+        common::LAYER
+    )
+}
 
 #[test]
 fn inclined_layer_script_runs_and_shears_downslope() {
@@ -43,7 +26,7 @@ fn inclined_layer_script_runs_and_shears_downslope() {
         ..Options::default()
     };
     let mut sim = Simulation::new(Console::new(Some(Box::new(cap.clone()))), options);
-    sim.run_file(SourceFile::new("ex1.in", SCRIPT))
+    sim.run_file(SourceFile::new("ex1.in", &script()))
         .unwrap_or_else(|e| panic!("{e}\n{}", cap.text()));
     let out = cap.text();
     assert!(

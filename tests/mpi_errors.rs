@@ -40,6 +40,22 @@ fn run_with(name: &str, tail: &str) -> mpi_support::Outcome {
     )
 }
 
+/// The checks every stopped job must pass: it ended (no hang: the limit is
+/// 60 s), with a non-zero status, `message` in its output, nothing after
+/// the failing command, and within 30 s (start-up of two ranks plus the
+/// set-up is a few seconds, plus at most the 5 s wait of the agreement).
+fn assert_stopped(out: &mpi_support::Outcome, message: &str) {
+    assert!(
+        out.status.is_some(),
+        "killed after 60 s: a hang\n{}",
+        out.output
+    );
+    assert_ne!(out.status, Some(0), "{}", out.output);
+    assert!(out.output.contains(message), "{}", out.output);
+    assert!(!out.output.contains("not reached"), "{}", out.output);
+    assert!(out.seconds < 30.0, "{} s", out.seconds);
+}
+
 #[test]
 fn a_bad_set_on_atoms_of_rank_1_only_stops_all_ranks_with_the_message() {
     if mpirun().is_none() {
@@ -49,23 +65,9 @@ fn a_bad_set_on_atoms_of_rank_1_only_stops_all_ranks_with_the_message() {
         "mpi-err-set",
         "set atom 160 mass -1\nrun 100\nprint \"not reached\"\n",
     );
-    assert!(
-        out.status.is_some(),
-        "killed after 60 s: a hang\n{}",
-        out.output
-    );
+    assert_stopped(&out, "ERROR on rank 1: set: invalid mass value -1");
     assert_eq!(out.status, Some(1), "{}", out.output);
-    assert!(
-        out.output
-            .contains("ERROR on rank 1: set: invalid mass value -1"),
-        "{}",
-        out.output
-    );
     assert!(out.output.contains("in.err:18:"), "{}", out.output);
-    assert!(!out.output.contains("not reached"), "{}", out.output);
-    // Start-up of two ranks plus the set-up: a few seconds, far from the
-    // limit (measured about 1 s on an idle machine).
-    assert!(out.seconds < 30.0, "{} s", out.seconds);
 }
 
 #[test]
@@ -80,25 +82,9 @@ fn a_failure_on_rank_1_before_a_collective_of_the_same_command_does_not_hang() {
     // for a partner of that sum: after its wait it reports and aborts.
     let out = run_with(
         "mpi-err-collective",
-        "variable n atom count(all)
-set atom 160 mass -1 vx v_n
-print \"not reached\"\n",
+        "variable n atom count(all)\nset atom 160 mass -1 vx v_n\nprint \"not reached\"\n",
     );
-    assert!(
-        out.status.is_some(),
-        "killed after 60 s: a hang\n{}",
-        out.output
-    );
-    assert_ne!(out.status, Some(0), "{}", out.output);
-    assert!(
-        out.output
-            .contains("ERROR on rank 1: set: invalid mass value -1"),
-        "{}",
-        out.output
-    );
-    assert!(!out.output.contains("not reached"), "{}", out.output);
-    // The wait (talus::simulation::AGREE_WAIT, 5 s) plus the start-up.
-    assert!(out.seconds < 30.0, "{} s", out.seconds);
+    assert_stopped(&out, "ERROR on rank 1: set: invalid mass value -1");
 }
 
 #[test]
@@ -111,20 +97,8 @@ fn an_atom_leaving_a_fixed_face_on_rank_1_during_a_run_aborts_the_job() {
         "mpi-err-run",
         "set atom 160 vz 80\nrun 1000\nprint \"not reached\"\n",
     );
-    assert!(
-        out.status.is_some(),
-        "killed after 60 s: a hang\n{}",
-        out.output
-    );
-    assert_ne!(out.status, Some(0), "{}", out.output);
-    assert!(
-        out.output.contains("ERROR on rank 1: run:"),
-        "{}",
-        out.output
-    );
+    assert_stopped(&out, "ERROR on rank 1: run:");
     assert!(out.output.contains("atom 160"), "{}", out.output);
-    assert!(!out.output.contains("not reached"), "{}", out.output);
-    assert!(out.seconds < 30.0, "{} s", out.seconds);
 }
 
 #[test]

@@ -195,7 +195,12 @@ impl PlotSpec {
                 });
             }
             _ => {
-                let s = self.series.last_mut().expect("checked above");
+                let Some(s) = self.series.last_mut() else {
+                    return Err(plot_error(format!(
+                        "{flag} applies to a series, but none is open"
+                    ))
+                    .expected("--csv FILE before the series options"));
+                };
                 match flag {
                     "--x" => s.x = value,
                     "--y" => s.y = value,

@@ -133,16 +133,23 @@ pub fn index_of(sim: &Simulation, tag: i64) -> usize {
 
 /// A layer of 120 grains on 60 wall particles, inclined 21 degrees
 /// (Example 1 in miniature, as tests/scripts/good/run_inclined_layer.in).
+/// Index variables (a script may set them first: the first definition
+/// wins): `lx` box length and `zhi` box top in spacings, `ltop` layer top,
+/// `chute` slope in degrees.
 pub const LAYER: &str = "\
+variable        lx index 5
+variable        zhi index 12
+variable        ltop index 5
+variable        chute index 21
 units           si
 boundary        p p f
 atom_style      sph
 variable        dx equal 0.01
 lattice         sc ${dx}
-region          box block 0 5 0 4 -3 12
+region          box block 0 ${lx} 0 4 -3 ${zhi}
 create_box      2 box
 region          floor block INF INF INF INF -3 -0.5
-region          layer block INF INF INF INF 0 5
+region          layer block INF INF INF INF 0 ${ltop}
 create_atoms    2 region floor
 create_atoms    1 region layer
 mass            * $(1550*v_dx^3)
@@ -155,7 +162,7 @@ pair_coeff      * * rho0 1550 kappa 1e5 mu_s 0.268 mu_p 0.557 dstar 15
 pair_coeff      2 2 wall yes
 neighbor        0.003 bin
 fix             w wall sph/wall surface
-fix             g grain gravity 9.81 chute 21
+fix             g grain gravity 9.81 chute ${chute}
 fix             i grain sph/granular
 fix             dt all dt/sph
 ";
