@@ -25,24 +25,7 @@ fn slide_between(theta: f64, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
 /// `pair_coeff` (type 1).
 fn slide_with(theta: f64, block_kw: &str, wall_kw: &str, t1: f64, t2: f64) -> (f64, f64) {
     let (lx, ly) = (6.0 * DX, 4.0 * DX);
-    let (mut sim, _) = new_sim(
-        [0.0, 0.0, -0.04],
-        [lx, ly, 0.2],
-        3,
-        [[P, P], [P, P], [F, F]],
-        2,
-    );
-    let inf = f64::INFINITY;
-    add_block(&mut sim, "floor", [-inf, -inf, -inf], [inf, inf, 0.0]);
-    add_lattice(
-        &mut sim,
-        [0.0, 0.0, -0.03],
-        [lx, ly, 0.0],
-        DX,
-        2,
-        RHO0,
-        "wall",
-    );
+    let mut sim = periodic_floor([lx, ly], [-0.04, 0.2], -0.03, DX, RHO0);
     add_lattice(
         &mut sim,
         [0.0, 0.0, 0.0],

@@ -20,24 +20,7 @@ const G: f64 = 9.81;
 #[test]
 fn settled_column_has_hydrostatic_sigma_zz() {
     let (w, h0) = (4.0 * DX, 20.0 * DX);
-    let (mut sim, _) = new_sim(
-        [0.0, 0.0, -0.04],
-        [w, w, 0.4],
-        3,
-        [[P, P], [P, P], [F, F]],
-        2,
-    );
-    let inf = f64::INFINITY;
-    add_block(&mut sim, "floor", [-inf, -inf, -inf], [inf, inf, 0.0]);
-    add_lattice(
-        &mut sim,
-        [0.0, 0.0, -0.03],
-        [w, w, 0.0],
-        DX,
-        2,
-        RHO0,
-        "wall",
-    );
+    let mut sim = periodic_floor([w, w], [-0.04, 0.4], -0.03, DX, RHO0);
     let n = add_lattice(&mut sim, [0.0, 0.0, 0.0], [w, w, h0], DX, 1, RHO0, "grain");
     script(
         &mut sim,

@@ -26,24 +26,7 @@ struct Settled {
 /// Eq. 22 step, run to `t_end`.
 fn settle(kappa: f64, wall: &str, step: &str, t_end: f64) -> Settled {
     let w = 4.0 * DX;
-    let (mut sim, _) = new_sim(
-        [0.0, 0.0, -0.1],
-        [w, w, 0.3],
-        3,
-        [[P, P], [P, P], [F, F]],
-        2,
-    );
-    let inf = f64::INFINITY;
-    add_block(&mut sim, "floor", [-inf, -inf, -inf], [inf, inf, 0.0]);
-    add_lattice(
-        &mut sim,
-        [0.0, 0.0, -0.03],
-        [w, w, 0.0],
-        DX,
-        2,
-        1404.0,
-        "wall",
-    );
+    let mut sim = periodic_floor([w, w], [-0.1, 0.3], -0.03, DX, 1404.0);
     let h0 = LAYERS as f64 * DX;
     let n = add_lattice(
         &mut sim,

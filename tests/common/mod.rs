@@ -99,6 +99,38 @@ pub fn add_block(sim: &mut Simulation, id: &str, lo: [f64; 3], hi: [f64; 3]) {
     sim.system.regions.insert(id.to_string(), r);
 }
 
+/// A 3D box `lx` x `ly`, periodic in x and y, from `z_lo` to `z_hi`
+/// (fixed), with 2 types: the region `floor` (z <= 0) and type-2 wall
+/// particles of spacing `dx` and density `rho0` from `wall_bottom` to 0,
+/// in group `wall`.
+pub fn periodic_floor(
+    [lx, ly]: [f64; 2],
+    [z_lo, z_hi]: [f64; 2],
+    wall_bottom: f64,
+    dx: f64,
+    rho0: f64,
+) -> Simulation {
+    let (mut sim, _) = new_sim(
+        [0.0, 0.0, z_lo],
+        [lx, ly, z_hi],
+        3,
+        [[P, P], [P, P], [F, F]],
+        2,
+    );
+    let inf = f64::INFINITY;
+    add_block(&mut sim, "floor", [-inf, -inf, -inf], [inf, inf, 0.0]);
+    add_lattice(
+        &mut sim,
+        [0.0, 0.0, wall_bottom],
+        [lx, ly, 0.0],
+        dx,
+        2,
+        rho0,
+        "wall",
+    );
+    sim
+}
+
 /// Runs script text (commands separated by newlines).
 pub fn script(sim: &mut Simulation, text: &str) -> Result<(), Diagnostic> {
     sim.run_file(SourceFile::new("test.in", text))
