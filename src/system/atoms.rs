@@ -8,6 +8,7 @@
 //! desph cv vest) plus the granular state of Hurley & Andrade (2017).
 
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
 
 /// Expands `$m!(field, ...)` with every per-atom array of [`Atoms`], so that
 /// copying, truncating and permuting cannot forget a field.
@@ -241,6 +242,46 @@ impl Atoms {
         }
         self.truncate_halo();
         per_atom_fields!(perm);
+    }
+
+    /// Calls `op(x, v, vest, f, m)` on every local atom of the group with
+    /// mask bit `bit`, in parallel (the drift of an integrator fix).
+    pub fn drift_group(
+        &mut self,
+        bit: u32,
+        op: impl Fn(&mut Vector3<f64>, &mut Vector3<f64>, &mut Vector3<f64>, &Vector3<f64>, f64) + Sync,
+    ) {
+        let n = self.nlocal;
+        self.x[..n]
+            .par_iter_mut()
+            .zip(self.v[..n].par_iter_mut())
+            .zip(self.vest[..n].par_iter_mut())
+            .zip(self.f[..n].par_iter().zip(self.mass[..n].par_iter()))
+            .zip(self.mask[..n].par_iter())
+            .for_each(|((((x, v), ve), (f, m)), mk)| {
+                if mk & bit != 0 {
+                    op(x, v, ve, f, *m);
+                }
+            });
+    }
+
+    /// Calls `op(v, f, m)` on every local atom of the group with mask bit
+    /// `bit`, in parallel (the second half kick of an integrator fix).
+    pub fn kick_group(
+        &mut self,
+        bit: u32,
+        op: impl Fn(&mut Vector3<f64>, &Vector3<f64>, f64) + Sync,
+    ) {
+        let n = self.nlocal;
+        self.v[..n]
+            .par_iter_mut()
+            .zip(self.f[..n].par_iter().zip(self.mass[..n].par_iter()))
+            .zip(self.mask[..n].par_iter())
+            .for_each(|((v, (f, m)), mk)| {
+                if mk & bit != 0 {
+                    op(v, f, *m);
+                }
+            });
     }
 
     /// The largest tag of the local atoms (0 when there are none).

@@ -455,28 +455,12 @@ impl Fix for Move {
             return;
         }
         let half = 0.5 * ctx.system.dt;
-        let bit = self.groupbit;
-        let Atoms {
-            nlocal,
-            v,
-            f,
-            mass,
-            mask,
-            ..
-        } = &mut ctx.system.atoms;
-        let n = *nlocal;
-        v[..n]
-            .par_iter_mut()
-            .zip(f[..n].par_iter().zip(mass[..n].par_iter()))
-            .zip(mask[..n].par_iter())
-            .for_each(|((v, (f, m)), mk)| {
-                if mk & bit != 0 {
-                    for d in 0..3 {
-                        if integrated[d] {
-                            v[d] += half * f[d] / m;
-                        }
-                    }
+        ctx.system.atoms.kick_group(self.groupbit, |v, f, m| {
+            for d in 0..3 {
+                if integrated[d] {
+                    v[d] += half * f[d] / m;
                 }
-            });
+            }
+        });
     }
 }

@@ -114,55 +114,21 @@ impl Fix for SphIntegrator {
         if self.stationary {
             return;
         }
-        let Atoms {
-            nlocal,
-            x,
-            v,
-            vest,
-            f,
-            mass,
-            mask,
-            ..
-        } = &mut ctx.system.atoms;
-        let n = *nlocal;
-        x[..n]
-            .par_iter_mut()
-            .zip(v[..n].par_iter_mut())
-            .zip(vest[..n].par_iter_mut())
-            .zip(f[..n].par_iter().zip(mass[..n].par_iter()))
-            .zip(mask[..n].par_iter())
-            .for_each(|((((x, v), ve), (f, m)), mk)| {
-                if mk & bit != 0 {
-                    let dtfm = dtf / *m;
-                    *ve = *v + f * (2.0 * dtfm);
-                    *v += f * dtfm;
-                    *x += *v * dt;
-                }
-            });
+        ctx.system.atoms.drift_group(bit, |x, v, ve, f, m| {
+            let dtfm = dtf / m;
+            *ve = *v + f * (2.0 * dtfm);
+            *v += f * dtfm;
+            *x += *v * dt;
+        });
     }
 
     fn final_integrate(&mut self, ctx: &mut FixContext) {
         let dtf = 0.5 * ctx.system.dt * ftm2v(ctx.system.units);
         let bit = self.groupbit;
         if !self.stationary {
-            let Atoms {
-                nlocal,
-                v,
-                f,
-                mass,
-                mask,
-                ..
-            } = &mut ctx.system.atoms;
-            let n = *nlocal;
-            v[..n]
-                .par_iter_mut()
-                .zip(f[..n].par_iter().zip(mass[..n].par_iter()))
-                .zip(mask[..n].par_iter())
-                .for_each(|((v, (f, m)), mk)| {
-                    if mk & bit != 0 {
-                        *v += f * (dtf / *m);
-                    }
-                });
+            ctx.system
+                .atoms
+                .kick_group(bit, |v, f, m| *v += f * (dtf / m));
         }
         half_step_e_rho(&mut ctx.system.atoms, bit, dtf);
     }

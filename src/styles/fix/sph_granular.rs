@@ -14,8 +14,6 @@
 use super::registry::{FixArgs, FixStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
 use crate::run::{Fix, FixContext, Hooks};
-use crate::system::atoms::Atoms;
-use rayon::prelude::*;
 
 /// The registry entry.
 pub const ENTRY: FixStyleEntry = FixStyleEntry {
@@ -70,56 +68,20 @@ impl Fix for SphGranularIntegrator {
     fn initial_integrate(&mut self, ctx: &mut FixContext) {
         let dt = ctx.system.dt;
         let half = 0.5 * dt;
-        let bit = self.groupbit;
-        let Atoms {
-            nlocal,
-            x,
-            v,
-            vest,
-            f,
-            mass,
-            mask,
-            ..
-        } = &mut ctx.system.atoms;
-        let n = *nlocal;
-        x[..n]
-            .par_iter_mut()
-            .zip(v[..n].par_iter_mut())
-            .zip(vest[..n].par_iter_mut())
-            .zip(f[..n].par_iter())
-            .zip(mass[..n].par_iter())
-            .zip(mask[..n].par_iter())
-            .for_each(|(((((x, v), ve), f), m), mk)| {
-                if mk & bit != 0 {
-                    let a = f / *m;
-                    *ve = *v + a * dt;
-                    *v += a * half;
-                    *x += *v * dt;
-                }
+        ctx.system
+            .atoms
+            .drift_group(self.groupbit, |x, v, ve, f, m| {
+                let a = f / m;
+                *ve = *v + a * dt;
+                *v += a * half;
+                *x += *v * dt;
             });
     }
 
     fn final_integrate(&mut self, ctx: &mut FixContext) {
         let half = 0.5 * ctx.system.dt;
-        let bit = self.groupbit;
-        let Atoms {
-            nlocal,
-            v,
-            f,
-            mass,
-            mask,
-            ..
-        } = &mut ctx.system.atoms;
-        let n = *nlocal;
-        v[..n]
-            .par_iter_mut()
-            .zip(f[..n].par_iter())
-            .zip(mass[..n].par_iter())
-            .zip(mask[..n].par_iter())
-            .for_each(|(((v, f), m), mk)| {
-                if mk & bit != 0 {
-                    *v += f * (half / *m);
-                }
-            });
+        ctx.system
+            .atoms
+            .kick_group(self.groupbit, |v, f, m| *v += f * (half / m));
     }
 }
