@@ -390,7 +390,8 @@ impl Fix for Move {
             None => (Vector3::zeros(), [false; 3]),
         };
         let bit = self.groupbit;
-        let (origin, pattern, values) = (&self.origin, &self.pattern, &self.values);
+        let origin = &self.origin;
+        let motion = self.pattern.at(s, &self.values);
         let Atoms {
             nlocal,
             tag,
@@ -419,7 +420,7 @@ impl Fix for Move {
                 let Some(x0) = origin.get(t) else {
                     return;
                 };
-                let target = pattern.target(s, x0, i, values);
+                let target = motion.target(x0, i);
                 for d in 0..3 {
                     if integrated[d] {
                         let a = f[d] / m;

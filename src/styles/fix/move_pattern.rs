@@ -138,42 +138,41 @@ impl Pattern {
         }
     }
 
-    /// What the pattern prescribes at time `s` after the start for local
-    /// atom `i` with unwrapped origin `x0`; `values` are the variables'
-    /// values for this step (`variable` only).
-    pub fn target(&self, s: f64, x0: &Vector3<f64>, i: usize, values: &StepValues) -> Target {
-        let mut t = Target::default();
+    /// The motion at time `s` after the start, with what does not depend
+    /// on the atom (displacement, rotation matrix, variables) evaluated
+    /// once for the step.
+    pub fn at<'a>(&self, s: f64, values: &'a StepValues) -> StepMotion<'a> {
         match self {
             Pattern::Linear(c) | Pattern::Wiggle { amplitude: c, .. } => {
                 let (disp, vel) = self.uniform(s).unwrap_or_default();
-                for d in 0..3 {
-                    if c[d].is_some() {
-                        t.x[d] = Some(x0[d] + disp[d]);
-                        t.v[d] = Some(vel[d]);
-                    }
+                StepMotion::Uniform {
+                    prescribed: c.map(|c| c.is_some()),
+                    disp,
+                    vel,
                 }
             }
             Pattern::Rotate {
-                point: p,
+                point,
                 axis,
                 period,
             } => {
                 let s = s.max(0.0);
-                let spin = if s > 0.0 { Self::omega(*period) } else { 0.0 };
-                let x = Rotation3::from_axis_angle(axis, Self::omega(*period) * s) * (x0 - p) + p;
-                // Rigid rotation: v = omega x (x - P), the axial part drops out.
-                let v = axis.into_inner().cross(&(x - p)) * spin;
-                t.x = [Some(x.x), Some(x.y), Some(x.z)];
-                t.v = [Some(v.x), Some(v.y), Some(v.z)];
-            }
-            Pattern::Variable { .. } => {
-                for d in 0..3 {
-                    t.x[d] = values.displacement[d].as_ref().map(|v| x0[d] + v.at(i));
-                    t.v[d] = values.velocity[d].as_ref().map(|v| v.at(i));
+                StepMotion::Rotate {
+                    point: *point,
+                    axis: axis.into_inner(),
+                    rotation: Rotation3::from_axis_angle(axis, Self::omega(*period) * s),
+                    spin: if s > 0.0 { Self::omega(*period) } else { 0.0 },
                 }
             }
+            Pattern::Variable { .. } => StepMotion::Variable(values),
         }
-        t
+    }
+
+    /// What the pattern prescribes at time `s` after the start for local
+    /// atom `i` with unwrapped origin `x0`; `values` are the variables'
+    /// values for this step (`variable` only).
+    pub fn target(&self, s: f64, x0: &Vector3<f64>, i: usize, values: &StepValues) -> Target {
+        self.at(s, values).target(x0, i)
     }
 
     /// The displacement the pattern gives a region at time `s` after the
@@ -193,6 +192,74 @@ impl Pattern {
                 _ => None,
             }),
         }
+    }
+}
+
+/// A pattern at one time, ready to place atoms ([`Pattern::at`]).
+#[derive(Clone, Debug)]
+pub enum StepMotion<'a> {
+    /// `linear`, `wiggle`: the same displacement and velocity for every
+    /// atom, on the prescribed components.
+    Uniform {
+        /// Components prescribed.
+        prescribed: [bool; 3],
+        /// Displacement from the origin.
+        disp: Vector3<f64>,
+        /// Velocity.
+        vel: Vector3<f64>,
+    },
+    /// `rotate`: the rotation about the axis through `point`.
+    Rotate {
+        /// A point of the axis.
+        point: Vector3<f64>,
+        /// The unit axis.
+        axis: Vector3<f64>,
+        /// The rotation from the origin's place.
+        rotation: Rotation3<f64>,
+        /// Angular speed (0 before the start).
+        spin: f64,
+    },
+    /// `variable`: this step's values.
+    Variable(&'a StepValues),
+}
+
+impl StepMotion<'_> {
+    /// What is prescribed for local atom `i` with unwrapped origin `x0`.
+    pub fn target(&self, x0: &Vector3<f64>, i: usize) -> Target {
+        let mut t = Target::default();
+        match self {
+            StepMotion::Uniform {
+                prescribed,
+                disp,
+                vel,
+            } => {
+                for d in 0..3 {
+                    if prescribed[d] {
+                        t.x[d] = Some(x0[d] + disp[d]);
+                        t.v[d] = Some(vel[d]);
+                    }
+                }
+            }
+            StepMotion::Rotate {
+                point: p,
+                axis,
+                rotation,
+                spin,
+            } => {
+                let x = rotation * (x0 - p) + p;
+                // Rigid rotation: v = omega x (x - P), the axial part drops out.
+                let v = axis.cross(&(x - p)) * *spin;
+                t.x = [Some(x.x), Some(x.y), Some(x.z)];
+                t.v = [Some(v.x), Some(v.y), Some(v.z)];
+            }
+            StepMotion::Variable(values) => {
+                for d in 0..3 {
+                    t.x[d] = values.displacement[d].as_ref().map(|v| x0[d] + v.at(i));
+                    t.v[d] = values.velocity[d].as_ref().map(|v| v.at(i));
+                }
+            }
+        }
+        t
     }
 }
 
