@@ -454,6 +454,10 @@ impl RunMonitor for SimMonitor<'_> {
                 m.evaluate_fixes(true)?;
             }
             m.write_dumps(true)?;
+            if m.sim.engine.frozen().count() > 0 {
+                let line = m.sim.engine.frozen().describe();
+                m.sim.console.line(&line);
+            }
             let header = m.sim.engine.thermo.header();
             m.sim.console.line(&header);
             m.thermo_line()?;
@@ -571,6 +575,7 @@ pub fn run(
     let mut engine = std::mem::take(&mut sim.engine);
     let mut system = std::mem::take(&mut sim.system);
     let mut opts = opts.clone();
+    opts.script_reads_forces = crate::input::force_refs::variables_read_forces(&sim.vars);
     if engine.halted {
         // LAMMPS: after a soft halt, later runs set up but take no steps.
         opts.steps = 0;

@@ -281,12 +281,13 @@ fn neigh_modify(sim: &mut Simulation, args: &Args) -> Result<()> {
     args.count(2, usize::MAX)?;
     let mut p = sim.engine.neighbor.policy;
     let mut bin = sim.engine.neighbor.bin_size;
+    let mut keep_frozen = sim.engine.neighbor.keep_frozen;
     let mut i = 0;
     while i < args.len() {
         let k = args.choice(
             i,
             "neigh_modify keyword",
-            &["every", "delay", "check", "once", "binsize"],
+            &["every", "delay", "check", "once", "binsize", "frozen"],
         )?;
         let to_u32 = |v: u64| -> Result<u32> {
             u32::try_from(v).map_err(|_| args.error_at(i + 1, "value too large"))
@@ -296,10 +297,11 @@ fn neigh_modify(sim: &mut Simulation, args: &Args) -> Result<()> {
             1 => p.delay = to_u32(args.count_arg(i + 1, "delay N")?)?,
             2 => p.check = args.yes_no(i + 1, "yes or no")?,
             3 => p.once = args.yes_no(i + 1, "yes or no")?,
-            _ => {
+            4 => {
                 let b = args.f64(i + 1, "the bin size")?;
                 bin = if b > 0.0 { Some(b) } else { None };
             }
+            _ => keep_frozen = !args.yes_no(i + 1, "yes or no")?,
         }
         i += 2;
     }
@@ -307,6 +309,7 @@ fn neigh_modify(sim: &mut Simulation, args: &Args) -> Result<()> {
         .map_err(|e| args.error(e.to_string()))?;
     sim.engine.neighbor.policy = p;
     sim.engine.neighbor.bin_size = bin;
+    sim.engine.neighbor.keep_frozen = keep_frozen;
     sim.engine.invalidate();
     Ok(())
 }
@@ -388,6 +391,7 @@ fn run(sim: &mut Simulation, args: &Args) -> Result<()> {
         post,
         threads: sim.options.threads,
         bounds: Some((start.unwrap_or(now), stop.unwrap_or(end))),
+        script_reads_forces: false,
     };
     let to_diagnostic = |e| run_error(args, e);
     let Some((m, commands)) = every else {

@@ -6,6 +6,7 @@ pub mod context;
 pub mod diagnostics;
 pub mod evaluate;
 pub mod expr;
+pub mod force_refs;
 pub mod format;
 pub mod lexer;
 pub mod reader;

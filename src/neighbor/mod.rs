@@ -31,7 +31,7 @@ mod testutil;
 
 pub use bins::{CellBins, Grid, Stencil};
 pub use error::NeighborError;
-pub use near::NearList;
+pub use near::{Exclude, NearList};
 pub use policy::RebuildPolicy;
 pub use sort::{apply_permutation, SpatialSort};
 pub use verlet::NeighborList;

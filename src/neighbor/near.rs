@@ -14,6 +14,10 @@
 //! stored with it. **Order.** That of the Verlet list (by tag), so gathers
 //! over it sum in the same order for any thread or rank count.
 //!
+//! **Left out.** Given [`Exclude`], the entries `j` of a flagged atom `i`
+//! with `j` flagged too and `v_j == v_i` are left out (the pairs of frozen
+//! atoms, `crate::run::frozen`); the other atoms' entries are untouched.
+//!
 //! **Storage.** Blocks of [`BLOCK`] local atoms own the segment of the
 //! Verlet list's entries of their atoms; each block writes the kept entries
 //! of its atoms to the front of its segment, so blocks fill in parallel
@@ -26,6 +30,16 @@ use super::NeighborList;
 
 /// Local atoms per block (and per parallel task).
 pub const BLOCK: usize = 256;
+
+/// Pairs to leave out: those of two flagged atoms with equal `v` (indexed
+/// like the positions).
+#[derive(Clone, Copy, Debug)]
+pub struct Exclude<'a> {
+    /// Flagged atoms.
+    pub flagged: &'a [bool],
+    /// The vector compared (`vest`).
+    pub v: &'a [Vector3<f64>],
+}
 
 /// The neighbours within a cutoff, in CSR form (see the module docs).
 #[derive(Clone, Debug, Default)]
@@ -48,8 +62,15 @@ impl NearList {
     }
 
     /// Picks from `list` the neighbours closer than `cutoff` at positions
-    /// `x` (local then halo, the indexing of `list`).
-    pub fn build(&mut self, list: &NeighborList, x: &[Vector3<f64>], cutoff: f64) {
+    /// `x` (local then halo, the indexing of `list`), without the pairs of
+    /// `exclude`.
+    pub fn build(
+        &mut self,
+        list: &NeighborList,
+        x: &[Vector3<f64>],
+        cutoff: f64,
+        exclude: Option<Exclude>,
+    ) {
         let n = list.n_local();
         let offsets = list.offsets();
         let total = list.n_pairs();
@@ -79,16 +100,18 @@ impl NearList {
                 let mut k = 0usize;
                 for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
                     let i = lo + a;
-                    let xi = x[i];
+                    let (js, xi) = (list.iter(i), x[i]);
+                    let (jb, rb) = (&mut jb[k..], &mut rb[k..]);
                     *s = base + k as u32;
-                    for &j in list.iter(i) {
-                        let rsq = (xi - x[j as usize]).norm_squared();
-                        // Branch-free: written always, kept on a hit (entry k
-                        // is at or before the candidate's own slot).
-                        jb[k] = j;
-                        rb[k] = rsq;
-                        k += usize::from(rsq < cut2);
-                    }
+                    k += match exclude.filter(|ex| ex.flagged[i]) {
+                        None => pick(js, x, xi, cut2, jb, rb, |_| true),
+                        Some(ex) => {
+                            let vi = ex.v[i];
+                            pick(js, x, xi, cut2, jb, rb, |j| {
+                                !(ex.flagged[j] && ex.v[j] == vi)
+                            })
+                        }
+                    };
                     *e = base + k as u32;
                 }
             });
@@ -120,6 +143,30 @@ impl NearList {
     }
 }
 
+/// Writes the entries of `js` closer than `cut2` (squared) to `xi` for
+/// which `keep(j)` holds to the front of `jb`, `rb`; returns how many.
+/// Branch-free: written always, kept on a hit (entry `k` is at or before
+/// the candidate's own slot).
+#[inline(always)]
+fn pick(
+    js: &[u32],
+    x: &[Vector3<f64>],
+    xi: Vector3<f64>,
+    cut2: f64,
+    jb: &mut [u32],
+    rb: &mut [f64],
+    keep: impl Fn(usize) -> bool,
+) -> usize {
+    let mut k = 0;
+    for &j in js {
+        let rsq = (xi - x[j as usize]).norm_squared();
+        jb[k] = j;
+        rb[k] = rsq;
+        k += usize::from((rsq < cut2) & keep(j as usize));
+    }
+    k
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,7 +183,7 @@ mod tests {
         let mut list = NeighborList::new();
         list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
         let mut near = NearList::new();
-        near.build(&list, &x, 1.0);
+        near.build(&list, &x, 1.0, None);
         assert!(near.covers(1.0) && !near.covers(1.1));
         for i in 0..600 {
             let (j, rsq) = near.iter(i);
@@ -150,5 +197,39 @@ mod tests {
             assert!(rsq.iter().all(|&r| r == 0.25));
             assert_eq!(j.len(), if i == 0 || i == 599 { 1 } else { 2 });
         }
+    }
+
+    #[test]
+    fn leaves_out_the_pairs_of_flagged_atoms_with_equal_v() {
+        // The same line; atoms 0..300 are flagged, all with v = 0 but atom
+        // 100 (v = (1, 0, 0)). A flagged atom keeps its unflagged
+        // neighbours and those with another v; unflagged atoms keep all.
+        let x: Vec<Vector3<f64>> = (0..600)
+            .map(|k| Vector3::new(0.5 * k as f64, 0.0, 0.0))
+            .collect();
+        let tags: Vec<i64> = (1..=600).collect();
+        let flagged: Vec<bool> = (0..600).map(|k| k < 300).collect();
+        let mut v = vec![Vector3::zeros(); 600];
+        v[100].x = 1.0;
+        let mut list = NeighborList::new();
+        list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
+        let mut near = NearList::new();
+        let exclude = Exclude {
+            flagged: &flagged,
+            v: &v,
+        };
+        near.build(&list, &x, 1.0, Some(exclude));
+        for i in 0..600 {
+            let want: Vec<u32> = [i.wrapping_sub(1), i + 1]
+                .into_iter()
+                .filter(|&j| j < 600)
+                .filter(|&j| !(flagged[i] && flagged[j] && v[i] == v[j]))
+                .map(|j| j as u32)
+                .collect();
+            assert_eq!(near.iter(i).0, &want[..], "atom {i}");
+        }
+        assert_eq!(near.iter(100).0, &[99, 101]);
+        assert_eq!(near.iter(299).0, &[300]);
+        assert!(near.iter(50).0.is_empty());
     }
 }

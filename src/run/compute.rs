@@ -95,6 +95,12 @@ pub trait Compute: Send + Sync {
         ))
     }
 
+    /// Whether its values may read forces `f` (conservative default: yes;
+    /// computes reading other computes need not say so, each is asked).
+    fn reads_forces(&self) -> bool {
+        true
+    }
+
     /// The chunk assignment (`compute chunk/atom`).
     fn chunks(&self, _ev: &mut dyn Evaluator) -> Result<Chunks, String> {
         Err(format!(
@@ -137,6 +143,11 @@ pub const ATOM_ATTRIBUTES: &[&str] = &[
     "beta",
     "strain_rate",
 ];
+
+/// Whether attribute `name` is a force component (`fx`, `fy`, `fz`).
+pub fn is_force_attribute(name: &str) -> bool {
+    matches!(name, "fx" | "fy" | "fz")
+}
 
 /// The value of attribute `name` (one of [`ATOM_ATTRIBUTES`]) for atom `i`.
 /// `domain` is needed for the unwrapped coordinates `xu yu zu`.

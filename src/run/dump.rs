@@ -108,6 +108,12 @@ pub trait Dump: Send {
     /// Writes one snapshot of the current state. Every rank calls it (the
     /// frame is assembled from all ranks); the writing rank writes.
     fn write(&mut self, ev: &mut dyn Evaluator) -> Result<(), String>;
+
+    /// Whether it writes forces `f` (conservative default: yes; the
+    /// computes and variables it writes are asked as such).
+    fn reads_forces(&self) -> bool {
+        true
+    }
 }
 
 /// The part of a dump a style implements; [`Styled`] adds the common
@@ -124,6 +130,9 @@ pub trait DumpStyle: Send {
 
     /// Writes one snapshot, as [`Dump::write`].
     fn write(&mut self, settings: &DumpSettings, ev: &mut dyn Evaluator) -> Result<(), String>;
+
+    /// Whether it writes forces, as [`Dump::reads_forces`].
+    fn reads_forces(&self) -> bool;
 }
 
 /// A dump style with the common settings.
@@ -157,6 +166,10 @@ impl<S: DumpStyle> Dump for Styled<S> {
 
     fn write(&mut self, ev: &mut dyn Evaluator) -> Result<(), String> {
         self.style.write(&self.settings, ev)
+    }
+
+    fn reads_forces(&self) -> bool {
+        self.style.reads_forces()
     }
 }
 

@@ -20,13 +20,14 @@
 
 use super::compute::Compute;
 use super::fix::{Fix, FixContext, Hooks};
+use super::frozen::{Frozen, Readers};
 use super::monitor::{BasicMonitor, RunMonitor, StepEnd};
 use super::pair::{Pair, PairContext};
 use super::thermo::{self, ThermoStyle, ThermoValues};
 use super::threads::ensure_global_pool;
 use super::{RunError, WallTable};
 use crate::comm::{Comm, Fields, ReduceOp, SerialComm};
-use crate::neighbor::{NearList, NeighborList, RebuildPolicy, SpatialSort};
+use crate::neighbor::{Exclude, NearList, NeighborList, RebuildPolicy, SpatialSort};
 use crate::output::console::Console;
 use crate::system::atoms::Atoms;
 use crate::system::domain::{Boundary, Domain};
@@ -50,6 +51,9 @@ pub struct NeighborSettings {
     pub policy: RebuildPolicy,
     /// `neigh_modify binsize` (`None`: half the list radius).
     pub bin_size: Option<f64>,
+    /// `neigh_modify frozen no`: keep the pairs of frozen atoms
+    /// ([`super::frozen`]).
+    pub keep_frozen: bool,
 }
 
 /// LAMMPS's default skin for each unit system (`neighbor` command).
@@ -76,6 +80,9 @@ pub struct RunOptions {
     pub threads: usize,
     /// `start`/`stop` of the run (for fixes that ramp values over a run).
     pub bounds: Option<(u64, u64)>,
+    /// Some variable of the script reads forces (the pairs of frozen atoms
+    /// are then kept, [`super::frozen`]).
+    pub script_reads_forces: bool,
 }
 
 impl Default for RunOptions {
@@ -86,6 +93,7 @@ impl Default for RunOptions {
             post: true,
             threads: 0,
             bounds: None,
+            script_reads_forces: false,
         }
     }
 }
@@ -144,6 +152,8 @@ pub struct Engine {
     /// ask for them ([`Pair::near_cutoff`]), rebuilt at every force
     /// evaluation.
     near: NearList,
+    /// The frozen atoms of the run and whether their pairs are left out.
+    frozen: Frozen,
     sorter: SpatialSort,
     steps_since_build: u64,
     last_sort: Option<u64>,
@@ -171,6 +181,7 @@ impl Default for Engine {
             reneighbor_every: Vec::new(),
             list: NeighborList::new(),
             near: NearList::new(),
+            frozen: Frozen::default(),
             sorter: SpatialSort::new(),
             steps_since_build: 0,
             last_sort: None,
@@ -263,6 +274,12 @@ impl Engine {
         self.rebuilds
     }
 
+    /// The frozen atoms of the current (or last) run and whether their
+    /// pairs are left out ([`super::frozen`]).
+    pub fn frozen(&self) -> &Frozen {
+        &self.frozen
+    }
+
     /// The skin in use (after the set-up of a run).
     pub fn skin(&self) -> f64 {
         self.skin
@@ -315,6 +332,16 @@ impl Engine {
         self.run_bounds = opts.bounds;
         let fresh = !(opts.skip_setup && self.setup_valid);
         monitor.before_step(self, system, true)?;
+        let readers = Readers {
+            pair: self.pair.as_deref(),
+            fixes: &self.fixes,
+            computes: &self.computes,
+            dumps: &self.dumps,
+            script_reads_forces: opts.script_reads_forces,
+            keep: self.neighbor.keep_frozen,
+        };
+        self.frozen
+            .decide(&readers, &system.atoms, self.comm.as_ref());
         if fresh {
             self.setup(system)?;
         }
@@ -518,6 +545,7 @@ impl Engine {
             .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin);
         lap(&mut self.timers.neigh, t);
         built.map_err(|error| RunError::Neighbor { step, error })?;
+        self.frozen.mark(atoms);
         self.steps_since_build = 0;
         self.rebuilds += 1;
         Ok(())
@@ -543,10 +571,16 @@ impl Engine {
         let Some(pair) = self.pair.as_deref() else {
             return Ok(());
         };
+        let frozen = pair.near_cutoff().and(self.frozen.atoms());
         match pair.near_cutoff() {
             Some(cutoff) => {
                 let t = Instant::now();
-                self.near.build(&self.list, &system.atoms.x, cutoff);
+                let a = &system.atoms;
+                let exclude = frozen.map(|f| Exclude {
+                    flagged: f.flags,
+                    v: &a.vest,
+                });
+                self.near.build(&self.list, &a.x, cutoff, exclude);
                 lap(&mut self.timers.pair, t);
             }
             None => self.near.invalidate(),
@@ -556,6 +590,7 @@ impl Engine {
                 atoms: &mut system.atoms,
                 neighbors: &self.list,
                 near: &self.near,
+                frozen,
                 regions: &system.regions,
                 walls: &self.walls,
                 dimension: system.dimension,

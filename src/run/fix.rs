@@ -114,6 +114,26 @@ pub trait Fix: Send + Sync {
     /// After the step.
     fn end_of_step(&mut self, _ctx: &mut FixContext) {}
 
+    /// Whether the fix keeps the atoms of its group in place
+    /// (`fix sph/stationary`): with no fix that moves them, they are
+    /// *frozen* (`crate::run::frozen`). Default: no.
+    fn freezes(&self) -> bool {
+        false
+    }
+
+    /// Whether the fix may change positions or velocity estimates of the
+    /// atoms of its group. Conservative default: yes, when it acts at some
+    /// hook or prepares; fixes known not to say no.
+    fn moves_atoms(&self) -> bool {
+        self.hooks() != Hooks::NONE || self.prepares()
+    }
+
+    /// The group bits whose atoms' forces `f` the fix reads (0: none).
+    /// Conservative default: its group.
+    fn forces_read(&self) -> u32 {
+        self.groupbit()
+    }
+
     /// Fields of local atoms this fix changes in `pre_force` that halo
     /// atoms need (the engine forwards them after the `pre_force` hooks).
     fn forward_fields(&self) -> Fields {

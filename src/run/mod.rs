@@ -15,6 +15,7 @@ pub mod dump;
 pub mod engine;
 pub mod fix;
 pub mod fix_state;
+pub mod frozen;
 pub mod monitor;
 pub mod pair;
 pub mod thermo;

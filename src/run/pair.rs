@@ -1,5 +1,6 @@
 //! The pair-style hook: passes over the neighbour lists.
 
+use super::frozen::FrozenAtoms;
 use super::{ArgError, RunError, WallTable};
 use crate::comm::Fields;
 use crate::neighbor::{NearList, NeighborList};
@@ -20,6 +21,11 @@ pub struct PairContext<'a> {
     /// The neighbours within [`Pair::near_cutoff`] for the current
     /// positions (built only for styles that ask for it).
     pub near: &'a NearList,
+    /// When the engine leaves out the pairs of frozen atoms (see
+    /// [`crate::run::frozen`]): which atoms are frozen.
+    /// [`PairContext::near`] then lacks the entries `j` of a frozen atom
+    /// `i` with `j` frozen and `vest_j == vest_i`.
+    pub frozen: Option<FrozenAtoms<'a>>,
     /// The regions by ID, in their current motion.
     pub regions: &'a BTreeMap<String, Box<dyn Region>>,
     /// Wall surfaces by index (`atoms.wall - 1`).
@@ -121,6 +127,16 @@ pub trait Pair: Send + Sync {
     /// any: the engine builds it once per force evaluation (default: none).
     fn near_cutoff(&self) -> Option<f64> {
         None
+    }
+
+    /// Whether the style's results stay right when the engine leaves the
+    /// pairs of two frozen atoms with equal `vest` out of
+    /// [`PairContext::near`] ([`crate::run::frozen`]): either their terms
+    /// only add to the forces of those atoms (which nothing then reads),
+    /// or the style adds them itself from [`PairContext::frozen`].
+    /// Default: no, the style needs them.
+    fn can_skip_frozen_pairs(&self) -> bool {
+        false
     }
 
     /// As a sub-style of `pair_style hybrid`: compute only the type pairs

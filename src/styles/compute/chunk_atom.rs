@@ -358,6 +358,10 @@ impl Compute for ChunkAtom {
         }
     }
 
+    fn reads_forces(&self) -> bool {
+        false
+    }
+
     fn per_atom(
         &self,
         ev: &mut dyn Evaluator,

@@ -52,6 +52,10 @@ impl Compute for Ke {
         }
     }
 
+    fn reads_forces(&self) -> bool {
+        false
+    }
+
     fn scalar(&self, ev: &mut dyn Evaluator) -> std::result::Result<f64, String> {
         let sys = ev.system();
         let a = &sys.atoms;

@@ -9,7 +9,9 @@
 
 use super::registry::{ComputeArgs, ComputeStyleEntry, FIRST};
 use crate::input::diagnostics::Result;
-use crate::run::compute::{atom_attribute_vector, is_atom_attribute, ATOM_ATTRIBUTES};
+use crate::run::compute::{
+    atom_attribute_vector, is_atom_attribute, is_force_attribute, ATOM_ATTRIBUTES,
+};
 use crate::run::{Compute, ComputeInfo, Evaluator};
 
 /// The registry entry.
@@ -80,6 +82,10 @@ impl Compute for PropertyAtom {
             }),
             ..ComputeInfo::default()
         }
+    }
+
+    fn reads_forces(&self) -> bool {
+        self.inputs.iter().any(|n| is_force_attribute(n))
     }
 
     fn per_atom(

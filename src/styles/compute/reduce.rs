@@ -18,7 +18,7 @@
 use super::registry::{ComputeArgs, ComputeStyleEntry, FIRST};
 use crate::comm::ReduceOp;
 use crate::input::diagnostics::Result;
-use crate::run::compute::{atom_attribute_vector, is_atom_attribute};
+use crate::run::compute::{atom_attribute_vector, is_atom_attribute, is_force_attribute};
 use crate::run::monitor::{Quantity, Source};
 use crate::run::thermo::deterministic_sum;
 use crate::run::{Compute, ComputeInfo, Evaluator};
@@ -236,6 +236,10 @@ impl Compute for Reduce {
             extensive: self.mode <= 2,
             ..ComputeInfo::default()
         }
+    }
+
+    fn reads_forces(&self) -> bool {
+        (self.inputs.iter()).any(|i| matches!(i, Input::Attribute(n) if is_force_attribute(n)))
     }
 
     fn scalar(&self, ev: &mut dyn Evaluator) -> std::result::Result<f64, String> {

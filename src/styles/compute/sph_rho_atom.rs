@@ -72,6 +72,10 @@ impl Compute for SphAtomField {
         }
     }
 
+    fn reads_forces(&self) -> bool {
+        false
+    }
+
     fn per_atom(
         &self,
         ev: &mut dyn Evaluator,

@@ -86,6 +86,10 @@ impl Compute for StressAtom {
         }
     }
 
+    fn reads_forces(&self) -> bool {
+        false
+    }
+
     fn per_atom(
         &self,
         ev: &mut dyn Evaluator,

@@ -25,7 +25,7 @@ use super::fields::{attribute_values, per_atom_quantity, quantity_values, select
 use super::registry::{DumpArgs, DumpStyleEntry, FILE, FIRST};
 use crate::input::diagnostics::Result;
 use crate::input::format::NumberFormat;
-use crate::run::compute::{is_atom_attribute, ATOM_ATTRIBUTES};
+use crate::run::compute::{is_atom_attribute, is_force_attribute, ATOM_ATTRIBUTES};
 use crate::run::dump::{assemble, yes_no, Columns, DumpSettings, DumpStyle, Styled};
 use crate::run::monitor::Quantity;
 use crate::run::{ArgError, Dump, Evaluator};
@@ -249,6 +249,10 @@ impl CustomDump {
 impl DumpStyle for CustomDump {
     const NAME: &'static str = "custom";
     const KEYWORDS: &'static [&'static str] = &["format", "time", "units"];
+
+    fn reads_forces(&self) -> bool {
+        (self.values.iter()).any(|v| matches!(v, Value::Attribute(n) if is_force_attribute(n)))
+    }
 
     fn modify(&mut self, words: &[&str]) -> std::result::Result<Option<usize>, ArgError> {
         let yes_no = |k: usize| yes_no(words, k);

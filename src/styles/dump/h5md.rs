@@ -296,6 +296,10 @@ mod writer {
         const NAME: &'static str = "h5md";
         const KEYWORDS: &'static [&'static str] = &["unwrap"];
 
+        fn reads_forces(&self) -> bool {
+            self.elements.force
+        }
+
         fn modify(&mut self, words: &[&str]) -> std::result::Result<Option<usize>, ArgError> {
             match words[0] {
                 "unwrap" => {

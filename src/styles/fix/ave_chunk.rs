@@ -346,6 +346,16 @@ impl Fix for AveChunk {
         Hooks::NONE
     }
 
+    /// Its group's forces when it averages `fx`, `fy` or `fz`.
+    fn forces_read(&self) -> u32 {
+        let reads = self.values.iter().any(|v| matches!(v, Value::F(_)));
+        if reads {
+            self.groupbit
+        } else {
+            0
+        }
+    }
+
     fn evaluates(&self) -> bool {
         true
     }

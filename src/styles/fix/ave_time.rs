@@ -258,6 +258,12 @@ impl Fix for AveTime {
         Hooks::NONE
     }
 
+    /// Reads no forces itself (the computes and variables it reads are
+    /// checked as such).
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn evaluates(&self) -> bool {
         true
     }

@@ -76,6 +76,11 @@ impl Fix for FixBalance {
         Hooks::NONE
     }
 
+    /// Reads no forces.
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn balance_dims(&mut self, step: u64, setup: bool) -> Option<(Vec<usize>, f64)> {
         let due = setup || (self.nfreq > 0 && step >= self.next);
         if !due {

@@ -175,6 +175,11 @@ impl Fix for DtReset {
         Hooks::END_OF_STEP
     }
 
+    /// Changes the time step only.
+    fn moves_atoms(&self) -> bool {
+        false
+    }
+
     fn setup_post_force(&mut self, ctx: &mut FixContext) {
         self.compute(ctx);
     }

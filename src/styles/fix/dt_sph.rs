@@ -137,6 +137,16 @@ impl Fix for DtSph {
         Hooks::END_OF_STEP
     }
 
+    /// Changes the time step only.
+    fn moves_atoms(&self) -> bool {
+        false
+    }
+
+    /// Reads the pair style's limits, not the forces.
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn setup_post_force(&mut self, ctx: &mut FixContext) {
         self.compute(ctx);
     }

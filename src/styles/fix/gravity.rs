@@ -134,6 +134,16 @@ impl Fix for Gravity {
         Hooks::POST_FORCE
     }
 
+    /// Adds to forces only.
+    fn moves_atoms(&self) -> bool {
+        false
+    }
+
+    /// Adds to the forces without reading them.
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn post_force(&mut self, ctx: &mut FixContext) {
         let (g, bit) = (self.g, self.groupbit);
         let Atoms {

@@ -206,6 +206,12 @@ impl Fix for Halt {
         Hooks::NONE
     }
 
+    /// Reads no forces itself (the variables it reads are checked as
+    /// such).
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn evaluates(&self) -> bool {
         true
     }

@@ -69,6 +69,16 @@ impl Fix for SetForce {
         Hooks::POST_FORCE
     }
 
+    /// Sets forces only.
+    fn moves_atoms(&self) -> bool {
+        false
+    }
+
+    /// Overwrites forces without reading them.
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn post_force(&mut self, ctx: &mut FixContext) {
         let (value, bit) = (self.value, self.groupbit);
         let Atoms {

@@ -94,6 +94,26 @@ impl Fix for SphIntegrator {
         Hooks::INITIAL_INTEGRATE | Hooks::FINAL_INTEGRATE
     }
 
+    /// `sph/stationary` keeps its atoms in place.
+    fn freezes(&self) -> bool {
+        self.stationary
+    }
+
+    /// `sph` moves its atoms; `sph/stationary` integrates `e` and `rho`
+    /// only.
+    fn moves_atoms(&self) -> bool {
+        !self.stationary
+    }
+
+    /// `sph` reads its group's forces; `sph/stationary` none.
+    fn forces_read(&self) -> u32 {
+        if self.stationary {
+            0
+        } else {
+            self.groupbit
+        }
+    }
+
     fn setup_pre_force(&mut self, ctx: &mut FixContext) {
         if self.stationary {
             return;

@@ -101,6 +101,16 @@ impl Fix for SphWall {
         Hooks::PRE_FORCE
     }
 
+    /// Writes the wall fields (`wall`, `wall_dist`, `wall_vel`) only.
+    fn moves_atoms(&self) -> bool {
+        false
+    }
+
+    /// Reads positions and velocities, not forces.
+    fn forces_read(&self) -> u32 {
+        0
+    }
+
     fn init(&mut self, ctx: &mut FixContext) -> std::result::Result<(), RunError> {
         if !ctx.system.regions.contains_key(&self.region) {
             return Err(RunError::Setup(format!(

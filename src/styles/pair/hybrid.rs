@@ -227,6 +227,11 @@ impl Pair for Hybrid {
             .reduce(f64::max)
     }
 
+    /// When every sub-style can.
+    fn can_skip_frozen_pairs(&self) -> bool {
+        self.subs.iter().all(|s| s.can_skip_frozen_pairs())
+    }
+
     fn compute(&self, k: usize, ctx: &mut PairContext) -> std::result::Result<(), RunError> {
         let (s, k) = self.locate(k);
         self.subs[s].compute(k, ctx)

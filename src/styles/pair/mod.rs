@@ -2,6 +2,7 @@
 
 pub mod hybrid;
 pub mod registry;
+pub mod scratch;
 pub mod sph_fluid;
 pub mod sph_granular;
 pub mod sph_heatconduction;

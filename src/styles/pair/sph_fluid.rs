@@ -303,6 +303,14 @@ impl SphFluid {
         Ok(())
     }
 
+    /// Whether the pairs of two frozen atoms with equal `vest` can be left
+    /// out: with `dv = 0` their terms add exact zeros to `drho` and `de`
+    /// and only add to the forces of the two atoms (every law but heat
+    /// conduction, whose `de` comes from `e_i - e_j`).
+    pub fn can_skip_frozen_pairs(&self) -> bool {
+        self.law != Law::HeatConduction
+    }
+
     /// Nothing to forward: the rates are only read by the integrators.
     pub fn forward_after(&self) -> Fields {
         Fields::NONE
@@ -522,6 +530,9 @@ macro_rules! fluid_style {
             }
             fn near_cutoff(&self) -> Option<f64> {
                 Some(self.0.cutoff())
+            }
+            fn can_skip_frozen_pairs(&self) -> bool {
+                self.0.can_skip_frozen_pairs()
             }
             fn restrict(&mut self, mask: &$crate::run::TypeMask) {
                 self.0.restrict(mask);

@@ -8,8 +8,16 @@
 //! [`crate::neighbor::NearList`], in tag order), `W` the quartic kernel of
 //! [`crate::sph::lammps_sph::quartic_w`] (`QuarticW`); then the densities are forwarded
 //! to the halo atoms. On other steps the densities are left as they are.
+//!
+//! When the engine leaves the pairs of frozen atoms out of the near list
+//! ([`crate::run::frozen`]), a frozen atom's sum goes on with the terms of
+//! its frozen partners (`j` frozen, `vest_j == vest_i`), which never
+//! change: they are summed once per marking of the frozen atoms (a run's
+//! start and every neighbour-list build), in the tag order of the Verlet
+//! list, and added after the near-list sum.
 
 use super::registry::PairStyleEntry;
+use super::scratch::Scratch;
 use super::sph_table::{parse_numbers, ByTypePair, Table, TypeTable, Uniform};
 use crate::comm::Fields;
 use crate::commands::args::Args;
@@ -41,6 +49,7 @@ fn create(args: &Args) -> Result<Box<dyn Pair>> {
         stride: 1,
         active: Vec::new(),
         self_w: Vec::new(),
+        frozen: Scratch::default(),
     }))
 }
 
@@ -60,6 +69,10 @@ pub struct SphRhosum {
     /// its own pair (the self term), if computed; set by `init`.
     active: Vec<bool>,
     self_w: Vec<Option<f64>>,
+    /// The density terms of the pairs of frozen atoms left out of the near
+    /// list, by local atom, and the marking of the frozen atoms they belong
+    /// to.
+    frozen: Scratch<(Option<u64>, Vec<f64>)>,
 }
 
 /// Local atoms per parallel task.
@@ -96,9 +109,53 @@ impl SphRhosum {
         rho
     }
 
+    /// The density terms of local atom `i` from the entries of its Verlet
+    /// list that the near list leaves out (frozen `j`, `vest_j ==
+    /// vest_i`; `flags`: the frozen atoms), within the types' cutoff, in
+    /// list order; 0 for an atom that is not frozen.
+    fn frozen_sum<K: ByTypePair<QuarticW>>(
+        ctx: &PairContext,
+        kernels: &K,
+        flags: &[bool],
+        i: usize,
+    ) -> f64 {
+        let a = &*ctx.atoms;
+        if !flags[i] {
+            return 0.0;
+        }
+        let (ti, xi, vi) = (a.kind[i], a.x[i], a.vest[i]);
+        let mut rho = 0.0;
+        for &j in ctx.neighbors.iter(i) {
+            let j = j as usize;
+            if flags[j] && a.vest[j] == vi {
+                let rsq = (xi - a.x[j]).norm_squared();
+                let w = kernels.of(ti, kernels.kind(&a.kind, j));
+                if rsq < w.hsq {
+                    rho += a.mass[j] * w.at(rsq);
+                }
+            }
+        }
+        rho
+    }
+
     /// Sets the density of every local atom of a type the style computes
-    /// (in place: the sums read masses, types and the near list only).
+    /// (in place: the sums read masses, types and the near list only),
+    /// with the terms of the frozen pairs when the near list lacks them.
     fn densities<K: ByTypePair<QuarticW>>(&self, ctx: &mut PairContext, kernels: &K) {
+        let mut cache = self.frozen.lock();
+        if let Some(frozen) = ctx.frozen {
+            let (marking, sums) = &mut *cache;
+            if *marking != Some(frozen.marking) {
+                let ctx = &*ctx;
+                (0..ctx.atoms.nlocal)
+                    .into_par_iter()
+                    .with_min_len(CHUNK)
+                    .map(|i| Self::frozen_sum(ctx, kernels, frozen.flags, i))
+                    .collect_into_vec(sums);
+                *marking = Some(frozen.marking);
+            }
+        }
+        let frozen = ctx.frozen.map(|_| &cache.1[..]);
         let near = ctx.near;
         let Atoms {
             nlocal,
@@ -115,6 +172,9 @@ impl SphRhosum {
             .for_each(|(i, r)| {
                 if self.active.get(atoms.kind[i] as usize) == Some(&true) {
                     *r = self.density(atoms, near, kernels, i);
+                    if let Some(sums) = frozen {
+                        *r += sums[i];
+                    }
                 }
             });
     }
@@ -209,6 +269,12 @@ impl Pair for SphRhosum {
 
     fn near_cutoff(&self) -> Option<f64> {
         Some(self.cutoff())
+    }
+
+    /// It adds the terms of the frozen pairs itself (cached per list
+    /// build).
+    fn can_skip_frozen_pairs(&self) -> bool {
+        true
     }
 
     fn restrict(&mut self, mask: &TypeMask) {

@@ -1,0 +1,181 @@
+//! Frozen atoms and their pairs (docs/architecture.md, "Frozen pairs").
+//!
+//! An atom is *frozen* when a fix keeps it in place ([`Fix::freezes`]:
+//! `fix sph/stationary`) and no fix of the run may move it
+//! ([`Fix::moves_atoms`]). Two frozen atoms never change their distance,
+//! and when their `vest` are equal their relative velocity is exactly
+//! zero: under the SPH fluid styles such a pair adds exact zeros to the
+//! rates and only adds to the forces of the two atoms, which no integrator
+//! reads. The engine then leaves these pairs out of the near list
+//! ([`crate::neighbor::NearList`]) for a run when
+//!
+//! - there are frozen atoms and `neigh_modify frozen` is `yes` (default);
+//! - the pair style can do without them ([`Pair::can_skip_frozen_pairs`]:
+//!   their terms only add to forces, or the style adds them itself);
+//! - nothing reads the forces of frozen atoms: no variable
+//!   (`crate::input::force_refs`), dump ([`Dump::reads_forces`]) or compute
+//!   ([`Compute::reads_forces`]) reads forces, and no fix reads those of a
+//!   group holding frozen atoms ([`Fix::forces_read`]).
+//!
+//! The forces `f` of frozen atoms then lack the part of those pairs.
+
+use super::{Compute, Dump, Fix, Pair};
+use crate::comm::Comm;
+use crate::system::atoms::Atoms;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// What decides whether a run leaves the pairs of frozen atoms out.
+pub struct Readers<'a> {
+    /// The pair style.
+    pub pair: Option<&'a dyn Pair>,
+    /// The fixes of the run.
+    pub fixes: &'a [Box<dyn Fix>],
+    /// Every compute defined.
+    pub computes: &'a [Arc<dyn Compute>],
+    /// Every dump defined.
+    pub dumps: &'a [Box<dyn Dump>],
+    /// Some variable reads forces.
+    pub script_reads_forces: bool,
+    /// `neigh_modify frozen no`.
+    pub keep: bool,
+}
+
+/// The group bits that freeze atoms and those that may move them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Bits {
+    freeze: u32,
+    moving: u32,
+}
+
+impl Bits {
+    fn of(fixes: &[Box<dyn Fix>]) -> Bits {
+        fixes.iter().fold(Bits::default(), |b, f| Bits {
+            freeze: b.freeze | if f.freezes() { f.groupbit() } else { 0 },
+            moving: b.moving | if f.moves_atoms() { f.groupbit() } else { 0 },
+        })
+    }
+
+    fn frozen(self, mask: u32) -> bool {
+        mask & self.freeze != 0 && mask & self.moving == 0
+    }
+}
+
+/// The frozen atoms as the pair styles see them while their pairs are
+/// left out.
+#[derive(Clone, Copy, Debug)]
+pub struct FrozenAtoms<'a> {
+    /// By atom, local then halo.
+    pub flags: &'a [bool],
+    /// Changes whenever the flags were computed anew (a new run, atoms
+    /// reordered, halos rebuilt): caches over them are then stale.
+    pub marking: u64,
+}
+
+/// The frozen atoms of a run and whether their pairs are left out.
+#[derive(Clone, Debug, Default)]
+pub struct Frozen {
+    bits: Bits,
+    on: bool,
+    count: u64,
+    why: String,
+    /// By atom, local then halo (only while on).
+    flags: Vec<bool>,
+    markings: u64,
+}
+
+impl Frozen {
+    /// Decides for a run (the same answer on every rank) and marks the
+    /// atoms.
+    pub fn decide(&mut self, r: &Readers, atoms: &Atoms, comm: &dyn Comm) {
+        self.bits = Bits::of(r.fixes);
+        let mask = &atoms.mask[..atoms.nlocal];
+        let local = mask.iter().filter(|&&m| self.bits.frozen(m)).count();
+        self.count = comm.allreduce_sum(local as f64) as u64;
+        let why = self.reason(r, mask, comm);
+        self.on = why.is_none();
+        self.why = why.unwrap_or_default();
+        self.mark(atoms);
+    }
+
+    /// Why the pairs must be kept, if they must (collective: the fixes'
+    /// checks reduce over ranks).
+    fn reason(&self, r: &Readers, mask: &[u32], comm: &dyn Comm) -> Option<String> {
+        if self.count == 0 {
+            return Some("no frozen atoms".into());
+        }
+        if r.keep {
+            return Some("neigh_modify frozen no".into());
+        }
+        match r.pair {
+            None => return Some("no pair style".into()),
+            Some(p) if !p.can_skip_frozen_pairs() => {
+                return Some(format!("pair style {} needs them", p.style()))
+            }
+            Some(_) => {}
+        }
+        if r.script_reads_forces {
+            return Some("a variable reads forces".into());
+        }
+        if let Some(d) = r.dumps.iter().find(|d| d.reads_forces()) {
+            return Some(format!("dump {} writes forces", d.id()));
+        }
+        if let Some(c) = r.computes.iter().find(|c| c.reads_forces()) {
+            return Some(format!("compute {} reads forces", c.id()));
+        }
+        for fix in r.fixes {
+            let bits = fix.forces_read();
+            if bits == 0 {
+                continue;
+            }
+            let here = mask.iter().any(|&m| m & bits != 0 && self.bits.frozen(m));
+            if comm.allreduce_or(here) {
+                return Some(format!("fix {} reads forces of frozen atoms", fix.id()));
+            }
+        }
+        None
+    }
+
+    /// Flags the frozen atoms, local and halo (after the halos were built
+    /// or the atoms reordered).
+    pub fn mark(&mut self, atoms: &Atoms) {
+        self.markings += 1;
+        self.flags.clear();
+        if self.on {
+            let bits = self.bits;
+            (atoms.mask.par_iter())
+                .map(|&m| bits.frozen(m))
+                .collect_into_vec(&mut self.flags);
+        }
+    }
+
+    /// Whether the pairs of frozen atoms are left out in this run.
+    pub fn is_on(&self) -> bool {
+        self.on
+    }
+
+    /// Frozen atoms of the run (all ranks).
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// The frozen atoms when their pairs are left out.
+    pub fn atoms(&self) -> Option<FrozenAtoms<'_>> {
+        self.on.then_some(FrozenAtoms {
+            flags: &self.flags,
+            marking: self.markings,
+        })
+    }
+
+    /// One line for the log.
+    pub fn describe(&self) -> String {
+        if self.on {
+            format!("Frozen pairs: left out ({} frozen atoms)", self.count)
+        } else {
+            format!(
+                "Frozen pairs: kept, {} ({} frozen atoms)",
+                self.why, self.count
+            )
+        }
+    }
+}
