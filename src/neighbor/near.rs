@@ -219,7 +219,7 @@ mod tests {
             v: &v,
         };
         near.build(&list, &x, 1.0, Some(exclude));
-        for i in 0..600 {
+        for i in 0..600usize {
             let want: Vec<u32> = [i.wrapping_sub(1), i + 1]
                 .into_iter()
                 .filter(|&j| j < 600)
