@@ -14,9 +14,10 @@
 //! stored with it. **Order.** That of the Verlet list (by tag), so gathers
 //! over it sum in the same order for any thread or rank count.
 //!
-//! **Left out.** Given [`Exclude`], the entries `j` of a flagged atom `i`
-//! with `j` flagged too and `v_j == v_i` are left out (the pairs of frozen
-//! atoms, `crate::run::frozen`); the other atoms' entries are untouched.
+//! **Left out.** Given [`Exclude`], the entries `j` of an atom `i` of a
+//! class (not 0) with `j` of the same class are left out (the pairs of
+//! frozen atoms with equal `vest`, `crate::run::frozen`); the other atoms'
+//! entries are untouched.
 //!
 //! **Storage.** Blocks of [`BLOCK`] local atoms own the segment of the
 //! Verlet list's entries of their atoms; each block writes the kept entries
@@ -31,14 +32,11 @@ use super::NeighborList;
 /// Local atoms per block (and per parallel task).
 pub const BLOCK: usize = 256;
 
-/// Pairs to leave out: those of two flagged atoms with equal `v` (indexed
-/// like the positions).
+/// Pairs to leave out: those of two atoms of the same class.
 #[derive(Clone, Copy, Debug)]
 pub struct Exclude<'a> {
-    /// Flagged atoms.
-    pub flagged: &'a [bool],
-    /// The vector compared (`vest`).
-    pub v: &'a [Vector3<f64>],
+    /// The class of each atom (indexed like the positions); 0: none.
+    pub class: &'a [u32],
 }
 
 /// The neighbours within a cutoff, in CSR form (see the module docs).
@@ -103,14 +101,10 @@ impl NearList {
                     let (js, xi) = (list.iter(i), x[i]);
                     let (jb, rb) = (&mut jb[k..], &mut rb[k..]);
                     *s = base + k as u32;
-                    k += match exclude.filter(|ex| ex.flagged[i]) {
+                    let class = exclude.map(|ex| (ex.class, ex.class[i]));
+                    k += match class.filter(|&(_, ci)| ci != 0) {
                         None => pick(js, x, xi, cut2, jb, rb, |_| true),
-                        Some(ex) => {
-                            let vi = ex.v[i];
-                            pick(js, x, xi, cut2, jb, rb, |j| {
-                                !(ex.flagged[j] && ex.v[j] == vi)
-                            })
-                        }
+                        Some((class, ci)) => pick(js, x, xi, cut2, jb, rb, |j| class[j] != ci),
                     };
                     *e = base + k as u32;
                 }
@@ -200,30 +194,25 @@ mod tests {
     }
 
     #[test]
-    fn leaves_out_the_pairs_of_flagged_atoms_with_equal_v() {
-        // The same line; atoms 0..300 are flagged, all with v = 0 but atom
-        // 100 (v = (1, 0, 0)). A flagged atom keeps its unflagged
-        // neighbours and those with another v; unflagged atoms keep all.
+    fn leaves_out_the_pairs_of_atoms_of_one_class() {
+        // The same line; atoms 0..300 are of class 1 but atom 100 (class
+        // 2). An atom of a class keeps its neighbours of no class or
+        // another class; atoms of no class keep all.
         let x: Vec<Vector3<f64>> = (0..600)
             .map(|k| Vector3::new(0.5 * k as f64, 0.0, 0.0))
             .collect();
         let tags: Vec<i64> = (1..=600).collect();
-        let flagged: Vec<bool> = (0..600).map(|k| k < 300).collect();
-        let mut v = vec![Vector3::zeros(); 600];
-        v[100].x = 1.0;
+        let mut class: Vec<u32> = (0..600).map(|k| u32::from(k < 300)).collect();
+        class[100] = 2;
         let mut list = NeighborList::new();
         list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
         let mut near = NearList::new();
-        let exclude = Exclude {
-            flagged: &flagged,
-            v: &v,
-        };
-        near.build(&list, &x, 1.0, Some(exclude));
+        near.build(&list, &x, 1.0, Some(Exclude { class: &class }));
         for i in 0..600usize {
             let want: Vec<u32> = [i.wrapping_sub(1), i + 1]
                 .into_iter()
                 .filter(|&j| j < 600)
-                .filter(|&j| !(flagged[i] && flagged[j] && v[i] == v[j]))
+                .filter(|&j| class[i] == 0 || class[j] != class[i])
                 .map(|j| j as u32)
                 .collect();
             assert_eq!(near.iter(i).0, &want[..], "atom {i}");

@@ -576,10 +576,7 @@ impl Engine {
             Some(cutoff) => {
                 let t = Instant::now();
                 let a = &system.atoms;
-                let exclude = frozen.map(|f| Exclude {
-                    flagged: f.flags,
-                    v: &a.vest,
-                });
+                let exclude = frozen.map(|f| Exclude { class: f.class });
                 self.near.build(&self.list, &a.x, cutoff, exclude);
                 lap(&mut self.timers.pair, t);
             }

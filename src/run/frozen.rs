@@ -22,7 +22,7 @@
 use super::{Compute, Dump, Fix, Pair};
 use crate::comm::Comm;
 use crate::system::atoms::Atoms;
-use rayon::prelude::*;
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// What decides whether a run leaves the pairs of frozen atoms out.
@@ -65,9 +65,12 @@ impl Bits {
 /// left out.
 #[derive(Clone, Copy, Debug)]
 pub struct FrozenAtoms<'a> {
-    /// By atom, local then halo.
-    pub flags: &'a [bool],
-    /// Changes whenever the flags were computed anew (a new run, atoms
+    /// By atom, local then halo: 0 for an atom that is not frozen, else
+    /// its class (from 1), the same for two frozen atoms exactly when
+    /// their `vest` are equal bit for bit (and finite). The pairs left out
+    /// are those of two atoms of one class.
+    pub class: &'a [u32],
+    /// Changes whenever the classes were computed anew (a new run, atoms
     /// reordered, halos rebuilt): caches over them are then stale.
     pub marking: u64,
 }
@@ -79,8 +82,8 @@ pub struct Frozen {
     on: bool,
     count: u64,
     why: String,
-    /// By atom, local then halo (only while on).
-    flags: Vec<bool>,
+    /// [`FrozenAtoms::class`] (only while on).
+    class: Vec<u32>,
     markings: u64,
 }
 
@@ -136,16 +139,33 @@ impl Frozen {
         None
     }
 
-    /// Flags the frozen atoms, local and halo (after the halos were built
-    /// or the atoms reordered).
+    /// Classifies the atoms, local and halo (after the halos were built
+    /// or the atoms reordered): [`FrozenAtoms::class`].
     pub fn mark(&mut self, atoms: &Atoms) {
         self.markings += 1;
-        self.flags.clear();
-        if self.on {
-            let bits = self.bits;
-            (atoms.mask.par_iter())
-                .map(|&m| bits.frozen(m))
-                .collect_into_vec(&mut self.flags);
+        self.class.clear();
+        if !self.on {
+            return;
+        }
+        let mut ids: HashMap<[u64; 3], u32> = HashMap::new();
+        // Most frozen atoms share one vest (0): try the last one first.
+        let mut last = None;
+        for (&m, v) in atoms.mask.iter().zip(&atoms.vest) {
+            let class = if self.bits.frozen(m) && v.iter().all(|c| c.is_finite()) {
+                let key = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+                match last {
+                    Some((k, id)) if k == key => id,
+                    _ => {
+                        let next = ids.len() as u32 + 1;
+                        let id = *ids.entry(key).or_insert(next);
+                        last = Some((key, id));
+                        id
+                    }
+                }
+            } else {
+                0
+            };
+            self.class.push(class);
         }
     }
 
@@ -162,7 +182,7 @@ impl Frozen {
     /// The frozen atoms when their pairs are left out.
     pub fn atoms(&self) -> Option<FrozenAtoms<'_>> {
         self.on.then_some(FrozenAtoms {
-            flags: &self.flags,
+            class: &self.class,
             marking: self.markings,
         })
     }

@@ -24,7 +24,7 @@ pub struct PairContext<'a> {
     /// When the engine leaves out the pairs of frozen atoms (see
     /// [`crate::run::frozen`]): which atoms are frozen.
     /// [`PairContext::near`] then lacks the entries `j` of a frozen atom
-    /// `i` with `j` frozen and `vest_j == vest_i`.
+    /// `i` with `j` of its class (frozen, `vest_j == vest_i`).
     pub frozen: Option<FrozenAtoms<'a>>,
     /// The regions by ID, in their current motion.
     pub regions: &'a BTreeMap<String, Box<dyn Region>>,

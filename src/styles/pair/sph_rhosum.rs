@@ -110,24 +110,25 @@ impl SphRhosum {
     }
 
     /// The density terms of local atom `i` from the entries of its Verlet
-    /// list that the near list leaves out (frozen `j`, `vest_j ==
-    /// vest_i`; `flags`: the frozen atoms), within the types' cutoff, in
-    /// list order; 0 for an atom that is not frozen.
+    /// list that the near list leaves out (`j` of the frozen class of `i`,
+    /// [`crate::run::frozen::FrozenAtoms::class`]), within the types'
+    /// cutoff, in list order; 0 for an atom that is not frozen.
     fn frozen_sum<K: ByTypePair<QuarticW>>(
         ctx: &PairContext,
         kernels: &K,
-        flags: &[bool],
+        class: &[u32],
         i: usize,
     ) -> f64 {
         let a = &*ctx.atoms;
-        if !flags[i] {
+        let ci = class[i];
+        if ci == 0 {
             return 0.0;
         }
-        let (ti, xi, vi) = (a.kind[i], a.x[i], a.vest[i]);
+        let (ti, xi) = (a.kind[i], a.x[i]);
         let mut rho = 0.0;
         for &j in ctx.neighbors.iter(i) {
             let j = j as usize;
-            if flags[j] && a.vest[j] == vi {
+            if class[j] == ci {
                 let rsq = (xi - a.x[j]).norm_squared();
                 let w = kernels.of(ti, kernels.kind(&a.kind, j));
                 if rsq < w.hsq {
@@ -150,7 +151,7 @@ impl SphRhosum {
                 (0..ctx.atoms.nlocal)
                     .into_par_iter()
                     .with_min_len(CHUNK)
-                    .map(|i| Self::frozen_sum(ctx, kernels, frozen.flags, i))
+                    .map(|i| Self::frozen_sum(ctx, kernels, frozen.class, i))
                     .collect_into_vec(sums);
                 *marking = Some(frozen.marking);
             }
