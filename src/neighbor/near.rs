@@ -17,7 +17,9 @@
 //! **Left out.** Given [`Exclude`], the entries `j` of an atom `i` of a
 //! class (not 0) with `j` of the same class are left out (the pairs of
 //! frozen atoms with equal `vest`, `crate::run::frozen`); the other atoms'
-//! entries are untouched.
+//! entries are untouched. With an infinite cutoff that gives the Verlet
+//! list without those pairs, which is itself [`Candidates`] to pick from
+//! at every step.
 //!
 //! **Storage.** Blocks of [`BLOCK`] local atoms own the segment of the
 //! Verlet list's entries of their atoms; each block writes the kept entries
@@ -31,6 +33,35 @@ use super::NeighborList;
 
 /// Local atoms per block (and per parallel task).
 pub const BLOCK: usize = 256;
+
+/// What a [`NearList`] is picked from: rows of candidate neighbours of the
+/// local atoms in segments of a Verlet list's layout (a [`NeighborList`],
+/// or a [`NearList`] picked from one).
+pub trait Candidates: Sync {
+    /// Start of each local atom's segment, `n_local + 1` entries (empty
+    /// before the first build).
+    fn layout(&self) -> &[u32];
+    /// The candidates of local atom `i`, in tag order, inside its segment.
+    fn row(&self, i: usize) -> &[u32];
+}
+
+impl Candidates for NeighborList {
+    fn layout(&self) -> &[u32] {
+        self.offsets()
+    }
+    fn row(&self, i: usize) -> &[u32] {
+        self.iter(i)
+    }
+}
+
+impl Candidates for NearList {
+    fn layout(&self) -> &[u32] {
+        &self.layout
+    }
+    fn row(&self, i: usize) -> &[u32] {
+        self.iter(i).0
+    }
+}
 
 /// Pairs to leave out: those of two atoms of the same class.
 #[derive(Clone, Copy, Debug)]
@@ -49,6 +80,8 @@ pub struct NearList {
     j: Vec<u32>,
     /// Squared distances, `|x_i - x_j|^2`.
     rsq: Vec<f64>,
+    /// The segments' layout (that of the candidates).
+    layout: Vec<u32>,
     cutoff: f64,
     built: bool,
 }
@@ -64,14 +97,16 @@ impl NearList {
     /// `exclude`.
     pub fn build(
         &mut self,
-        list: &NeighborList,
+        list: &impl Candidates,
         x: &[Vector3<f64>],
         cutoff: f64,
         exclude: Option<Exclude>,
     ) {
-        let n = list.n_local();
-        let offsets = list.offsets();
-        let total = list.n_pairs();
+        let offsets = list.layout();
+        let n = offsets.len().saturating_sub(1);
+        let total = offsets.last().map_or(0, |&t| t as usize);
+        self.layout.clear();
+        self.layout.extend_from_slice(offsets);
         self.start.resize(n, 0);
         self.end.resize(n, 0);
         self.j.resize(total, 0);
@@ -98,7 +133,7 @@ impl NearList {
                 let mut k = 0usize;
                 for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
                     let i = lo + a;
-                    let (js, xi) = (list.iter(i), x[i]);
+                    let (js, xi) = (list.row(i), x[i]);
                     let (jb, rb) = (&mut jb[k..], &mut rb[k..]);
                     *s = base + k as u32;
                     let class = exclude.map(|ex| (ex.class, ex.class[i]));

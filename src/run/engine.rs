@@ -27,7 +27,7 @@ use super::thermo::{self, ThermoStyle, ThermoValues};
 use super::threads::ensure_global_pool;
 use super::{RunError, WallTable};
 use crate::comm::{Comm, Fields, ReduceOp, SerialComm};
-use crate::neighbor::{Exclude, NearList, NeighborList, RebuildPolicy, SpatialSort};
+use crate::neighbor::{NearList, NeighborList, RebuildPolicy, SpatialSort};
 use crate::output::console::Console;
 use crate::system::atoms::Atoms;
 use crate::system::domain::{Boundary, Domain};
@@ -344,6 +344,8 @@ impl Engine {
             .decide(&readers, &system.atoms, self.comm.as_ref());
         if fresh {
             self.setup(system)?;
+        } else {
+            self.frozen.mark(&system.atoms, &self.list);
         }
         monitor.setup(self, system, fresh)?;
         let rebuilds_before = self.rebuilds;
@@ -545,7 +547,7 @@ impl Engine {
             .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin);
         lap(&mut self.timers.neigh, t);
         built.map_err(|error| RunError::Neighbor { step, error })?;
-        self.frozen.mark(atoms);
+        self.frozen.mark(atoms, &self.list);
         self.steps_since_build = 0;
         self.rebuilds += 1;
         Ok(())
@@ -575,9 +577,11 @@ impl Engine {
         match pair.near_cutoff() {
             Some(cutoff) => {
                 let t = Instant::now();
-                let a = &system.atoms;
-                let exclude = frozen.map(|f| Exclude { class: f.class });
-                self.near.build(&self.list, &a.x, cutoff, exclude);
+                let x = &system.atoms.x;
+                match self.frozen.live() {
+                    Some(live) => self.near.build(live, x, cutoff, None),
+                    None => self.near.build(&self.list, x, cutoff, None),
+                }
                 lap(&mut self.timers.pair, t);
             }
             None => self.near.invalidate(),

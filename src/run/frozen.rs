@@ -18,9 +18,15 @@
 //!   group holding frozen atoms ([`Fix::forces_read`]).
 //!
 //! The forces `f` of frozen atoms then lack the part of those pairs.
+//!
+//! At every neighbour-list build the frozen atoms get their classes
+//! ([`FrozenAtoms::class`]) and the Verlet list is copied without the
+//! pairs within a class ([`Frozen::live`]); the near list of each step is
+//! picked from that copy. The Verlet list itself keeps every pair.
 
 use super::{Compute, Dump, Fix, Pair};
 use crate::comm::Comm;
+use crate::neighbor::{Exclude, NearList, NeighborList};
 use crate::system::atoms::Atoms;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -84,12 +90,14 @@ pub struct Frozen {
     why: String,
     /// [`FrozenAtoms::class`] (only while on).
     class: Vec<u32>,
+    /// The Verlet list without the pairs within a class (only while on).
+    live: NearList,
     markings: u64,
 }
 
 impl Frozen {
-    /// Decides for a run (the same answer on every rank) and marks the
-    /// atoms.
+    /// Decides for a run (the same answer on every rank); the atoms are
+    /// marked ([`Frozen::mark`]) next.
     pub fn decide(&mut self, r: &Readers, atoms: &Atoms, comm: &dyn Comm) {
         self.bits = Bits::of(r.fixes);
         let mask = &atoms.mask[..atoms.nlocal];
@@ -98,7 +106,6 @@ impl Frozen {
         let why = self.reason(r, mask, comm);
         self.on = why.is_none();
         self.why = why.unwrap_or_default();
-        self.mark(atoms);
     }
 
     /// Why the pairs must be kept, if they must (collective: the fixes'
@@ -139,11 +146,13 @@ impl Frozen {
         None
     }
 
-    /// Classifies the atoms, local and halo (after the halos were built
-    /// or the atoms reordered): [`FrozenAtoms::class`].
-    pub fn mark(&mut self, atoms: &Atoms) {
+    /// Classifies the atoms, local and halo ([`FrozenAtoms::class`]), and
+    /// copies `list` (built for them) without the pairs within a class:
+    /// after every neighbour-list build.
+    pub fn mark(&mut self, atoms: &Atoms, list: &NeighborList) {
         self.markings += 1;
         self.class.clear();
+        self.live.invalidate();
         if !self.on {
             return;
         }
@@ -167,6 +176,14 @@ impl Frozen {
             };
             self.class.push(class);
         }
+        let exclude = Exclude { class: &self.class };
+        (self.live).build(list, &atoms.x, f64::INFINITY, Some(exclude));
+    }
+
+    /// The Verlet list without the pairs of frozen atoms, while they are
+    /// left out.
+    pub fn live(&self) -> Option<&NearList> {
+        self.on.then_some(&self.live)
     }
 
     /// Whether the pairs of frozen atoms are left out in this run.
