@@ -17,9 +17,9 @@
 //! **Left out.** Given [`Exclude`], the entries `j` of an atom `i` of a
 //! class (not 0) with `j` of the same class are left out (the pairs of
 //! frozen atoms with equal `vest`, `crate::run::frozen`); the other atoms'
-//! entries are untouched. With an infinite cutoff that gives the Verlet
-//! list without those pairs, which is itself [`Candidates`] to pick from
-//! at every step.
+//! entries are untouched. [`NearList::build_without`] keeps every other
+//! entry (no cutoff, no distances): the Verlet list without those pairs,
+//! itself [`Candidates`] to pick from at every step.
 //!
 //! **Storage.** Blocks of [`BLOCK`] local atoms own the segment of the
 //! Verlet list's entries of their atoms; each block writes the kept entries
@@ -59,7 +59,7 @@ impl Candidates for NearList {
         &self.layout
     }
     fn row(&self, i: usize) -> &[u32] {
-        self.iter(i).0
+        &self.j[self.start[i] as usize..self.end[i] as usize]
     }
 }
 
@@ -78,7 +78,8 @@ pub struct NearList {
     end: Vec<u32>,
     /// Neighbour indices (into the positions slice).
     j: Vec<u32>,
-    /// Squared distances, `|x_i - x_j|^2`.
+    /// Squared distances, `|x_i - x_j|^2` (empty after
+    /// [`NearList::build_without`]).
     rsq: Vec<f64>,
     /// The segments' layout (that of the candidates).
     layout: Vec<u32>,
@@ -93,9 +94,24 @@ impl NearList {
     }
 
     /// Picks from `list` the neighbours closer than `cutoff` at positions
-    /// `x` (local then halo, the indexing of `list`), without the pairs of
-    /// `exclude`.
-    pub fn build(
+    /// `x` (local then halo, the indexing of `list`).
+    pub fn build(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64) {
+        self.fill::<true>(list, x, cutoff, None);
+        self.cutoff = cutoff;
+        self.built = true;
+    }
+
+    /// Keeps every entry of `list` but the pairs of `exclude`, without
+    /// distances: candidates for [`NearList::build`] (and no near list
+    /// itself: [`NearList::covers`] is false).
+    pub fn build_without(&mut self, list: &impl Candidates, exclude: Exclude) {
+        self.fill::<false>(list, &[], f64::INFINITY, Some(exclude));
+        self.built = false;
+    }
+
+    /// The entries of `list` kept (within `cutoff` of `x`, with their
+    /// squared distances, when `RSQ`), without the pairs of `exclude`.
+    fn fill<const RSQ: bool>(
         &mut self,
         list: &impl Candidates,
         x: &[Vector3<f64>],
@@ -110,7 +126,7 @@ impl NearList {
         self.start.resize(n, 0);
         self.end.resize(n, 0);
         self.j.resize(total, 0);
-        self.rsq.resize(total, 0.0);
+        self.rsq.resize(if RSQ { total } else { 0 }, 0.0);
         let cut2 = cutoff * cutoff;
         // Split the entry arrays at block boundaries.
         let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
@@ -120,7 +136,7 @@ impl NearList {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let len = (offsets[hi] - offsets[lo]) as usize;
             let (jb, jr) = std::mem::take(&mut j_rest).split_at_mut(len);
-            let (rb, rr) = std::mem::take(&mut r_rest).split_at_mut(len);
+            let (rb, rr) = std::mem::take(&mut r_rest).split_at_mut(if RSQ { len } else { 0 });
             let (sb, sr) = std::mem::take(&mut s_rest).split_at_mut(hi - lo);
             let (eb, er) = std::mem::take(&mut e_rest).split_at_mut(hi - lo);
             (j_rest, r_rest, s_rest, e_rest) = (jr, rr, sr, er);
@@ -133,19 +149,21 @@ impl NearList {
                 let mut k = 0usize;
                 for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
                     let i = lo + a;
-                    let (js, xi) = (list.row(i), x[i]);
-                    let (jb, rb) = (&mut jb[k..], &mut rb[k..]);
+                    let js = list.row(i);
+                    let xi = if RSQ { x[i] } else { Vector3::zeros() };
+                    let jb = &mut jb[k..];
+                    let rb = if RSQ { &mut rb[k..] } else { &mut [][..] };
                     *s = base + k as u32;
                     let class = exclude.map(|ex| (ex.class, ex.class[i]));
                     k += match class.filter(|&(_, ci)| ci != 0) {
-                        None => pick(js, x, xi, cut2, jb, rb, |_| true),
-                        Some((class, ci)) => pick(js, x, xi, cut2, jb, rb, |j| class[j] != ci),
+                        None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
+                        Some((class, ci)) => {
+                            pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci)
+                        }
                     };
                     *e = base + k as u32;
                 }
             });
-        self.cutoff = cutoff;
-        self.built = true;
     }
 
     /// Whether the list has been built with a cutoff of at least `cutoff`.
@@ -172,12 +190,13 @@ impl NearList {
     }
 }
 
-/// Writes the entries of `js` closer than `cut2` (squared) to `xi` for
-/// which `keep(j)` holds to the front of `jb`, `rb`; returns how many.
-/// Branch-free: written always, kept on a hit (entry `k` is at or before
-/// the candidate's own slot).
+/// Writes the entries of `js` for which `keep(j)` holds (and, when `RSQ`,
+/// which are closer than `cut2` (squared) to `xi`, with that squared
+/// distance in `rb`) to the front of `jb`; returns how many. Branch-free:
+/// written always, kept on a hit (entry `k` is at or before the
+/// candidate's own slot).
 #[inline(always)]
-fn pick(
+fn pick<const RSQ: bool>(
     js: &[u32],
     x: &[Vector3<f64>],
     xi: Vector3<f64>,
@@ -188,10 +207,14 @@ fn pick(
 ) -> usize {
     let mut k = 0;
     for &j in js {
-        let rsq = (xi - x[j as usize]).norm_squared();
         jb[k] = j;
-        rb[k] = rsq;
-        k += usize::from((rsq < cut2) & keep(j as usize));
+        if RSQ {
+            let rsq = (xi - x[j as usize]).norm_squared();
+            rb[k] = rsq;
+            k += usize::from((rsq < cut2) & keep(j as usize));
+        } else {
+            k += usize::from(keep(j as usize));
+        }
     }
     k
 }
@@ -212,7 +235,7 @@ mod tests {
         let mut list = NeighborList::new();
         list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
         let mut near = NearList::new();
-        near.build(&list, &x, 1.0, None);
+        near.build(&list, &x, 1.0);
         assert!(near.covers(1.0) && !near.covers(1.1));
         for i in 0..600 {
             let (j, rsq) = near.iter(i);
@@ -241,8 +264,11 @@ mod tests {
         class[100] = 2;
         let mut list = NeighborList::new();
         list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
+        let mut live = NearList::new();
+        live.build_without(&list, Exclude { class: &class });
+        assert!(!live.covers(0.0), "candidates, not a near list");
         let mut near = NearList::new();
-        near.build(&list, &x, 1.0, Some(Exclude { class: &class }));
+        near.build(&live, &x, 1.0);
         for i in 0..600usize {
             let want: Vec<u32> = [i.wrapping_sub(1), i + 1]
                 .into_iter()

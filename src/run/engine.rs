@@ -579,8 +579,8 @@ impl Engine {
                 let t = Instant::now();
                 let x = &system.atoms.x;
                 match self.frozen.live() {
-                    Some(live) => self.near.build(live, x, cutoff, None),
-                    None => self.near.build(&self.list, x, cutoff, None),
+                    Some(live) => self.near.build(live, x, cutoff),
+                    None => self.near.build(&self.list, x, cutoff),
                 }
                 lap(&mut self.timers.pair, t);
             }

@@ -176,8 +176,7 @@ impl Frozen {
             };
             self.class.push(class);
         }
-        let exclude = Exclude { class: &self.class };
-        (self.live).build(list, &atoms.x, f64::INFINITY, Some(exclude));
+        (self.live).build_without(list, Exclude { class: &self.class });
     }
 
     /// The Verlet list without the pairs of frozen atoms, while they are
