@@ -13,8 +13,8 @@ use talus::simulation::{Options, Simulation};
 
 /// Runs `inputs/lammps-sph/SCRIPT` with the index variables `vars` and the
 /// commands `extra` just before its `run`; returns the simulation and
-/// what it printed.
-fn run(script: &str, vars: &[(&str, &str)], extra: &str) -> (Simulation, String) {
+/// its screen output.
+fn run(script: &str, vars: &[(&str, &str)], extra: &str) -> (Simulation, Capture) {
     let cap = Capture::default();
     let console = Console::new(Some(Box::new(cap.clone())));
     let mut sim = Simulation::new(console, Options::default());
@@ -38,7 +38,7 @@ fn run(script: &str, vars: &[(&str, &str)], extra: &str) -> (Simulation, String)
     if let Err(e) = sim.run_file(file) {
         panic!("{script} failed: {e}\n{}", cap.text());
     }
-    (sim, cap.text())
+    (sim, cap)
 }
 
 const WATER: &str = "water_collapse_3d.in";
@@ -94,6 +94,7 @@ fn leaving_frozen_pairs_out_changes_only_round_off() {
     let vars = [("nsteps", "100"), ("thermoevery", "50")];
     let (on, log_on) = run(WATER, &vars, "");
     let (off, log_off) = run(WATER, &vars, "neigh_modify frozen no");
+    let (log_on, log_off) = (log_on.text(), log_off.text());
     // The script's `variable fx equal ...` names a variable, reads no force.
     assert!(on.engine.frozen().is_on(), "{log_on}");
     assert!(!off.engine.frozen().is_on());
@@ -134,9 +135,10 @@ fn leaving_frozen_pairs_out_changes_only_round_off() {
 fn decision(script: &str, extra: &str) -> (bool, String) {
     let (sim, log) = run(script, &[("nsteps", "0")], extra);
     let line = log
+        .text()
         .lines()
         .find(|l| l.starts_with("Frozen pairs:"))
-        .unwrap_or_else(|| panic!("no frozen-pairs line in:\n{log}"))
+        .unwrap_or_else(|| panic!("no frozen-pairs line in:\n{}", log.text()))
         .to_string();
     (sim.engine.frozen().is_on(), line)
 }
@@ -208,7 +210,20 @@ fn a_fix_that_moves_the_walls_unfreezes_them() {
     assert!(!sim.engine.frozen().is_on());
     assert_eq!(sim.engine.frozen().count(), 0);
     assert!(
-        !log.contains("Frozen pairs:"),
+        !log.text().contains("Frozen pairs:"),
         "no line without frozen atoms"
     );
+}
+
+#[test]
+fn a_reader_of_forces_defined_after_the_run_is_warned_once() {
+    let (mut sim, log) = run(WATER, &[("nsteps", "0")], "");
+    assert!(sim.engine.frozen().is_on());
+    let late = "variable late equal fx[1]+fcm(walls,z)\nprint ${late}\nprint ${late}\n";
+    sim.run_file(SourceFile::new("late.in", late)).unwrap();
+    let warnings = log
+        .text()
+        .matches("WARNING: forces read after a run")
+        .count();
+    assert_eq!(warnings, 1, "{}", log.text());
 }

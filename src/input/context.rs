@@ -70,6 +70,18 @@ impl<'a> SimContext<'a> {
         &self.sim.system
     }
 
+    /// Forces are read: warns once when the last run left the pairs of
+    /// frozen atoms out (a reader defined after its start).
+    fn forces_read(&mut self) {
+        if self.sim.engine.frozen_forces_read() {
+            self.sim.console.warning(
+                "forces read after a run that left out the pairs of frozen atoms: \
+                 their f lacks those pairs (define the reader before the run, or \
+                 use neigh_modify frozen no)",
+            );
+        }
+    }
+
     fn comm(&self) -> &dyn crate::comm::Comm {
         self.sim.engine.comm.as_ref()
     }
@@ -222,6 +234,9 @@ impl EvalContext for SimContext<'_> {
 
     fn atom_vector(&mut self, name: &str) -> Result<Vec<f64>, String> {
         self.require_box()?;
+        if crate::run::compute::is_force_attribute(name) {
+            self.forces_read();
+        }
         let a = &self.system().atoms;
         let n = a.nlocal;
         let pick = |f: &dyn Fn(usize) -> f64| (0..n).map(f).collect::<Vec<f64>>();
@@ -277,6 +292,9 @@ impl EvalContext for SimContext<'_> {
     }
 
     fn group_function(&mut self, call: &GroupCall) -> Result<f64, String> {
+        if matches!(call.func, GroupFn::Fcm | GroupFn::Torque) {
+            self.forces_read();
+        }
         let members = self.members(&call.group, call.region.as_deref())?;
         let a = &self.system().atoms;
         let comm = self.comm();

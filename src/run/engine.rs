@@ -280,6 +280,13 @@ impl Engine {
         &self.frozen
     }
 
+    /// Called when something reads forces outside what the run's set-up
+    /// checked: true the first time since the run started if it left the
+    /// pairs of frozen atoms out (the reader should be warned).
+    pub fn frozen_forces_read(&mut self) -> bool {
+        self.frozen.warn_once()
+    }
+
     /// The skin in use (after the set-up of a run).
     pub fn skin(&self) -> f64 {
         self.skin

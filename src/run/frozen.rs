@@ -90,6 +90,8 @@ pub struct Frozen {
     why: String,
     /// [`FrozenAtoms::class`] (only while on).
     class: Vec<u32>,
+    /// A late reader of forces was warned ([`Frozen::warn_once`]).
+    warned: bool,
     /// The Verlet list without the pairs within a class (only while on).
     live: NearList,
     markings: u64,
@@ -105,6 +107,7 @@ impl Frozen {
         self.count = comm.allreduce_sum(local as f64) as u64;
         let why = self.reason(r, mask, comm);
         self.on = why.is_none();
+        self.warned = false;
         self.why = why.unwrap_or_default();
     }
 
@@ -183,6 +186,14 @@ impl Frozen {
     /// left out.
     pub fn live(&self) -> Option<&NearList> {
         self.on.then_some(&self.live)
+    }
+
+    /// Whether to warn a reader of forces: the pairs are left out and no
+    /// reader was warned since the run's start.
+    pub fn warn_once(&mut self) -> bool {
+        let warn = self.on && !self.warned;
+        self.warned |= warn;
+        warn
     }
 
     /// Whether the pairs of frozen atoms are left out in this run.
