@@ -554,7 +554,9 @@ impl Engine {
             .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin);
         lap(&mut self.timers.neigh, t);
         built.map_err(|error| RunError::Neighbor { step, error })?;
+        let t = Instant::now();
         self.frozen.mark(atoms, &self.list);
+        lap(&mut self.timers.neigh, t);
         self.steps_since_build = 0;
         self.rebuilds += 1;
         Ok(())
