@@ -1,8 +1,9 @@
 //! The pairs of frozen atoms (`talus::run::frozen`): leaving them out of
 //! the near list on `inputs/lammps-sph/water_collapse_3d.in` changes the
 //! state only by the round-off of the reordered density sums of the walls
-//! (sph/rhosum adds the left-out terms after the others), and they are kept
-//! whenever something reads forces or a pair style needs them.
+//! (sph/rhosum adds the left-out terms after the others), the state stays
+//! bitwise the same for 1 and 2 threads, and the pairs are kept whenever
+//! something reads forces or a pair style needs them.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -226,4 +227,45 @@ fn a_reader_of_forces_defined_after_the_run_is_warned_once() {
         .matches("WARNING: forces read after a run")
         .count();
     assert_eq!(warnings, 1, "{}", log.text());
+}
+
+#[test]
+fn with_frozen_pairs_left_out_the_state_is_bitwise_the_same_for_1_and_2_threads() {
+    let dir = std::env::temp_dir().join(format!("talus-frozen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("inputs/lammps-sph/water_collapse_3d.in");
+    let driver = dir.join("in.driver");
+    std::fs::write(
+        &driver,
+        format!("include {}\nwrite_state none\n", script.display()),
+    )
+    .unwrap();
+    let run = |threads: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_talus"))
+            .args([
+                "-in",
+                driver.to_str().unwrap(),
+                "-log",
+                "none",
+                "-nt",
+                threads,
+            ])
+            .args([
+                "-var", "nsteps", "60", "-var", "nx", "8", "-var", "nz", "10",
+            ])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(out.status.success(), "{text}");
+        assert!(text.contains("Frozen pairs: left out"), "{text}");
+        let hash = text
+            .lines()
+            .find(|l| l.starts_with("State hash "))
+            .map(str::to_string);
+        hash.unwrap_or_else(|| panic!("no state hash in:\n{text}"))
+    };
+    assert_eq!(run("1"), run("2"));
+    let _ = std::fs::remove_dir_all(&dir);
 }
