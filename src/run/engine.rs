@@ -18,6 +18,7 @@
 //!    of the fixes' limits (unchanged when no fix limits it); thermo; stop
 //!    requests.
 
+use super::check::check_atoms;
 use super::compute::Compute;
 use super::fix::{Fix, FixContext, Hooks};
 use super::monitor::{BasicMonitor, RunMonitor, StepEnd};
@@ -29,7 +30,7 @@ use crate::comm::{Comm, Fields, ReduceOp, SerialComm};
 use crate::neighbor::{NearList, NeighborList, RebuildPolicy, SpatialSort};
 use crate::output::console::Console;
 use crate::system::atoms::Atoms;
-use crate::system::domain::{Boundary, Domain};
+use crate::system::domain::Domain;
 use crate::system::lattice::Units;
 use crate::system::System;
 use rayon::prelude::*;
@@ -806,59 +807,4 @@ fn shrink_wrap(domain: &mut Domain, atoms: &Atoms, comm: &dyn Comm) -> Result<()
     let lo = nalgebra::Vector3::new(ext[0], ext[1], ext[2]);
     let hi = nalgebra::Vector3::new(-ext[3], -ext[4], -ext[5]);
     domain.shrink_wrap_to_extent(&lo, &hi)
-}
-
-const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// Checks every local atom: finite position and velocity (and density when
-/// `density`), inside the fixed faces of the box. The error names the atom
-/// with the smallest tag among those affected (deterministic).
-pub fn check_atoms(
-    atoms: &Atoms,
-    domain: Option<&Domain>,
-    step: u64,
-    density: bool,
-) -> Result<(), RunError> {
-    let cause = |i: usize| -> Option<String> {
-        let x = atoms.x[i];
-        let fmt_x = || format!("({}, {}, {})", x.x, x.y, x.z);
-        if !x.iter().all(|c| c.is_finite()) {
-            return Some(format!("has a non-finite position {}", fmt_x()));
-        }
-        let v = atoms.v[i];
-        if !v.iter().all(|c| c.is_finite()) {
-            return Some(format!(
-                "has a non-finite velocity ({}, {}, {})",
-                v.x, v.y, v.z
-            ));
-        }
-        if density && !atoms.rho[i].is_finite() {
-            return Some(format!("has a non-finite density {}", atoms.rho[i]));
-        }
-        let domain = domain?;
-        let (lo, hi) = (domain.lo(), domain.hi());
-        for d in 0..3 {
-            let [b_lo, b_hi] = domain.boundary(d);
-            if (b_lo == Boundary::Fixed && x[d] < lo[d])
-                || (b_hi == Boundary::Fixed && x[d] >= hi[d])
-            {
-                return Some(format!(
-                    "left the box through the fixed {} boundary [{}, {}]: position {}",
-                    AXES[d],
-                    lo[d],
-                    hi[d],
-                    fmt_x()
-                ));
-            }
-        }
-        None
-    };
-    let bad = (0..atoms.nlocal)
-        .into_par_iter()
-        .filter_map(|i| cause(i).map(|c| (atoms.tag[i], c)))
-        .min_by_key(|(tag, _)| *tag);
-    match bad {
-        None => Ok(()),
-        Some((tag, cause)) => Err(RunError::Unstable { step, tag, cause }),
-    }
 }

@@ -10,6 +10,7 @@
 //! - [`Engine`]: the run state that `Simulation` owns (pair, fixes,
 //!   communicator, neighbour lists and settings, thermo) and the loop.
 
+mod check;
 pub mod compute;
 pub mod dump;
 pub mod engine;
