@@ -541,19 +541,9 @@ impl RunMonitor for SimMonitor<'_> {
         post: bool,
     ) -> Result<(), RunError> {
         if post {
-            self.sim
-                .console
-                .line(&thermo::loop_time_line(summary, engine.comm.size()));
-            self.sim.console.line("");
-            let lines = thermo::timing_breakdown(
-                &engine.timers,
-                summary.loop_seconds,
-                engine.comm.as_ref(),
-            );
-            for l in lines {
+            for l in thermo::run_footer(summary, &engine.timers, engine.comm.as_ref()) {
                 self.sim.console.line(&l);
             }
-            self.sim.console.line("");
         }
         Ok(())
     }

@@ -102,3 +102,83 @@ fn all_sound(atoms: &Atoms, domain: Option<&Domain>, density: bool) -> bool {
             })
         })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::atoms::NewAtom;
+
+    /// 5000 atoms on a line inside the unit box (more than one parallel
+    /// task), periodic in x, fixed in y (lo) and z (both faces).
+    fn setup() -> (Atoms, Domain) {
+        let b = [
+            [Boundary::Periodic; 2],
+            [Boundary::Fixed, Boundary::Shrink],
+            [Boundary::Fixed; 2],
+        ];
+        let domain = Domain::new(Vector3::zeros(), Vector3::repeat(1.0), 3, b).unwrap();
+        let mut atoms = Atoms::default();
+        for k in 0..5000 {
+            let s = (k as f64 + 0.5) / 5000.0;
+            atoms.push_local(NewAtom {
+                tag: k + 1,
+                kind: 1,
+                x: Vector3::new(s, s, s),
+                mass: 1.0,
+                rho: 1.0,
+            });
+        }
+        (atoms, domain)
+    }
+
+    #[test]
+    fn sound_atoms_pass_and_each_fault_is_found_with_its_tag() {
+        let (atoms, domain) = setup();
+        assert!(all_sound(&atoms, Some(&domain), true));
+        assert!(check_atoms(&atoms, Some(&domain), 7, true).is_ok());
+        // Outside a face that is not fixed: no fault.
+        let mut free = atoms.clone();
+        free.x[10].x = -3.0;
+        free.x[11].y = 5.0;
+        assert!(all_sound(&free, Some(&domain), true));
+        type Fault = fn(&mut Atoms);
+        let faults: [(Fault, &str, bool); 6] = [
+            (|a| a.x[4321].z = 1.0, "fixed z boundary", false),
+            (|a| a.x[4321].y = -1e-12, "fixed y boundary", false),
+            (|a| a.x[4321].x = f64::NAN, "non-finite position", false),
+            (
+                |a| a.v[4321].z = f64::INFINITY,
+                "non-finite velocity",
+                false,
+            ),
+            (|a| a.rho[4321] = f64::NAN, "non-finite density", true),
+            (|a| a.x[4321].z = -0.5, "fixed z boundary", false),
+        ];
+        for (fault, cause, density_only) in faults {
+            let mut bad = atoms.clone();
+            fault(&mut bad);
+            // A second fault on a larger tag: the message names the smaller.
+            bad.x[4999].z = 2.0;
+            assert!(!all_sound(&bad, Some(&domain), true), "{cause}");
+            match check_atoms(&bad, Some(&domain), 7, true) {
+                Err(RunError::Unstable {
+                    step,
+                    tag,
+                    cause: c,
+                }) => {
+                    assert_eq!((step, tag), (7, 4322), "{cause}");
+                    assert!(c.contains(cause), "{c}");
+                }
+                other => panic!("{cause}: {other:?}"),
+            }
+            if density_only {
+                bad.x[4999].z = 0.5;
+                assert!(all_sound(&bad, Some(&domain), false));
+            }
+        }
+        // Without a box only non-finite values are faults.
+        let mut far = atoms.clone();
+        far.x[0].z = 1e9;
+        assert!(all_sound(&far, None, true));
+    }
+}

@@ -465,18 +465,9 @@ impl RunMonitor for BasicMonitor<'_> {
         post: bool,
     ) -> Result<(), RunError> {
         if post {
-            self.console
-                .line(&thermo::loop_time_line(summary, engine.comm.size()));
-            self.console.line("");
-            let lines = thermo::timing_breakdown(
-                &engine.timers,
-                summary.loop_seconds,
-                engine.comm.as_ref(),
-            );
-            for l in lines {
+            for l in thermo::run_footer(summary, &engine.timers, engine.comm.as_ref()) {
                 self.console.line(&l);
             }
-            self.console.line("");
         }
         Ok(())
     }

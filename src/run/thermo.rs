@@ -400,6 +400,18 @@ pub fn loop_time_line(summary: &RunSummary, procs: usize) -> String {
     )
 }
 
+/// The lines printed after a run, as LAMMPS prints them: the loop time,
+/// the timing breakdown and the number of neighbour-list builds (set-up
+/// included). Collective (see [`timing_breakdown`]).
+pub fn run_footer(summary: &RunSummary, timers: &Timers, comm: &dyn Comm) -> Vec<String> {
+    let mut lines = vec![loop_time_line(summary, comm.size()), String::new()];
+    lines.extend(timing_breakdown(timers, summary.loop_seconds, comm));
+    lines.push(String::new());
+    lines.push(format!("Neighbor list builds = {}", summary.rebuilds));
+    lines.push(String::new());
+    lines
+}
+
 /// LAMMPS's "MPI task timing breakdown" of a run: per part of the step,
 /// the minimum, mean and maximum over ranks of the seconds spent, the
 /// imbalance `(max / mean - 1)` in percent and the share of the loop time.
