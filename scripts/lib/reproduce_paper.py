@@ -147,10 +147,19 @@ def param_cases(quick, fine):
         out.append(Case("param", f"dx{dx}", "in.column_collapse", {**base, "dx": dx, **stop},
                         weight=5 * w, meta={"dx": float(dx), "kappa": 1e5}))
     # Not in the quick set: at kappa 1e3 and 1e4 the grains sink through the
-    # floor (docs/validation.md, "Where we differ").
-    for k in ([] if quick else ["1e3", "1e4"]):
-        out.append(Case("param", f"kappa{k}", "in.column_collapse", {**base, "kappa": k},
-                        weight=5, meta={"dx": 0.01, "kappa": float(k)}))
+    # floor (docs/validation.md, "Where we differ"). 1e6 and 1e7: the
+    # paper's Fig. 5b read as kappa = 1e5 (its "reduced bulk modulus")
+    # against a modulus 100 times larger (docs/validation.md, "Ex. 2
+    # parametric"); the time step falls as 1/sqrt(kappa), 1e7 costs ~10x.
+    # The stiff columns run to 0.71 s, when the kappa = 1e5 one is at rest:
+    # their stop rule (rms speed of the grains with p > 0) fires early, at
+    # 0.34 s (1e7) with the front still moving, because a stiff EOS leaves
+    # many moving grains at p = 0.
+    for k in ([] if quick else ["1e3", "1e4", "1e6", "1e7"]):
+        stiff = {"tend": "0.71", "vstop": "0"} if float(k) > 1e5 else {}
+        out.append(Case("param", f"kappa{k}", "in.column_collapse", {**base, "kappa": k, **stiff},
+                        weight=5 * max(1.0, math.sqrt(float(k) / 1e5)),
+                        meta={"dx": 0.01, "kappa": float(k)}))
     return out
 
 
@@ -330,6 +339,11 @@ def report_param(results, talus):
         diff = abs(k[1e3][2] - k[1e5][2]) / k[1e5][2]
         ok &= diff < 0.05
         print(f"param: runout at kappa 1e3 and 1e5: {k[1e3][2]:.4f} vs {k[1e5][2]:.4f} m ({diff * 100:.1f} %, need < 5 %)")
+    if 1e7 in k and 1e5 in k:
+        # Reported, not part of the pass: the issue's check is 1e3 against 1e5.
+        diff = abs(k[1e7][2] - k[1e5][2]) / k[1e7][2]
+        print(f"param: runout at kappa 1e5 and 1e7 (Fig. 5b read as 1e5 = the reduced modulus): "
+              f"{k[1e5][2]:.4f} vs {k[1e7][2]:.4f} m ({diff * 100:.1f} %)")
     cases = [(r["case"], r["meta"]["dx"], r["meta"]["kappa"], dump_of(results, r)) for r in rs]
     report_figures("param", figs.param_figures(talus, os.path.join(results, "param"), cases))
     return ok
