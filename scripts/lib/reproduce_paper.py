@@ -142,9 +142,14 @@ def param_cases(quick, fine):
     # input's default 0.08 sqrt(g dx) falls with dx while the deposits creep
     # at ~2 cm/s, so the finer columns would not stop before tend).
     stop = {} if quick else {"vstop": f"{0.08 * math.sqrt(9.81 * 0.01):.17g}"}
+    # The finest (378,792 atoms, ~10,000 steps) runs to 0.71 s, when the
+    # dx = 1 cm column is at rest, with a frame every 1000 steps; the two
+    # finest are compared at its last time (report_param).
+    finest = {"tend": "0.71", "dumpevery": "1000"}
     for dx in dxs:
         w = (0.01 / float(dx)) ** 4
-        out.append(Case("param", f"dx{dx}", "in.column_collapse", {**base, "dx": dx, **stop},
+        v = {**base, "dx": dx, **stop, **(finest if dx == "0.0025" else {})}
+        out.append(Case("param", f"dx{dx}", "in.column_collapse", v,
                         weight=5 * w, meta={"dx": float(dx), "kappa": 1e5}))
     # Not in the quick set: at kappa 1e3 and 1e4 the grains sink through the
     # floor (docs/validation.md, "Where we differ"). 1e6 and 1e7: the
@@ -194,7 +199,14 @@ def run_case(case, talus, results, nt):
     wall = time.time() - t0
     if rc != 0:
         raise RuntimeError(f"{case.study}/{case.name} failed (exit {rc}); see {folder}/screen.txt")
+    return record_case(case, talus, folder, wall)
+
+
+def record_case(case, talus, folder, wall):
+    """Analyses a finished run in `folder` (screen.txt, dump.h5, log.talus)
+    and writes its result.json, which marks the case done."""
     result = {"case": case.name, "study": case.study, "meta": case.meta, "wall_s": round(wall, 2)}
+    dump = os.path.join(folder, "dump.h5")
     screen = open(os.path.join(folder, "screen.txt")).read()
     done = [l for l in screen.splitlines() if re.match(r"Example \d done:", l)]
     result["summary"] = done[-1] if done else ""
@@ -328,12 +340,16 @@ def report_param(results, talus):
         return ok
     rows = [[r["meta"]["dx"], r["meta"]["kappa"], r["deposit"]["runout_m"], r["deposit"]["height_m"]] for r in rs]
     write_csv(os.path.join(results, "param", "deposits.csv"), ["dx_m", "kappa_pa", "L_m", "H_m"], rows)
-    by_dx = sorted((r for r in rows if r[1] == 1e5), key=lambda r: r[0])
+    by_dx = sorted((r for r in rs if r["meta"]["kappa"] == 1e5), key=lambda r: r["meta"]["dx"])
     if len(by_dx) >= 2:
+        # At the same time: the last frame of the one that ended first.
         a, b = by_dx[0], by_dx[1]
-        diff = abs(a[2] - b[2]) / b[2]
+        t = min(a["deposit"]["time_s"], b["deposit"]["time_s"])
+        (ta, la), (tb, lb) = (runout_at(talus, dump_of(results, r), t, r["meta"]["dx"]) for r in (a, b))
+        diff = abs(la - lb) / lb
         ok &= diff < 0.05
-        print(f"param: runout at dx = {a[0]} and {b[0]}: {a[2]:.4f} vs {b[2]:.4f} m ({diff * 100:.1f} %, need < 5 %)")
+        print(f"param: runout at dx = {a['meta']['dx']} and {b['meta']['dx']}, t = {ta:.3f} and {tb:.3f} s: "
+              f"{la:.4f} vs {lb:.4f} m ({diff * 100:.1f} %, need < 5 %)")
     k = {r[1]: r for r in rows if r[0] == 0.01}
     if 1e3 in k and 1e5 in k:
         diff = abs(k[1e3][2] - k[1e5][2]) / k[1e5][2]
@@ -355,11 +371,11 @@ def report_param(results, talus):
 EX3_COMMON_TIME = 0.6
 
 
-def runout_at(talus, dump, t):
+def runout_at(talus, dump, t, dx=0.01):
     """(time, runout) of the dump frame nearest time t."""
     times = talus.analyze_json("stop", dump, "--speed", "max", "--trim", "0")["times_s"]
     frame = min(range(len(times)), key=lambda k: abs(times[k] - t))
-    d = talus.analyze_json("deposit", dump, "--dx", "0.01", "--frame", str(frame))
+    d = talus.analyze_json("deposit", dump, "--dx", f"{dx}", "--frame", str(frame))
     return d["time_s"], d["runout_m"]
 
 
