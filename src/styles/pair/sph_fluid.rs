@@ -32,6 +32,7 @@
 //! lammps_sph` functions in the same order, so the results are theirs bit
 //! for bit.
 
+use super::scratch::Scratch;
 use super::sph_table::{parse_numbers, ByTypePair, Table, TypeTable, Uniform};
 use crate::comm::Fields;
 use crate::run::{ArgError, PairContext, RunError, TypeMask};
@@ -42,7 +43,6 @@ use crate::sph::lammps_sph::{
 use crate::system::System;
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use std::sync::Mutex;
 
 /// What a style computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,25 +115,7 @@ pub struct SphFluid {
     stride: usize,
     /// The per-atom records of the last pass, kept so that each pass
     /// reuses the buffer instead of mapping a new one.
-    sites: SiteBuffer,
-}
-
-/// A buffer of [`Site`]s behind a lock (uncontended: passes run one at a
-/// time; the lock gives `&self` passes somewhere to write). Cloning gives
-/// an empty buffer.
-#[derive(Default)]
-struct SiteBuffer(Mutex<Vec<Site>>);
-
-impl Clone for SiteBuffer {
-    fn clone(&self) -> Self {
-        SiteBuffer::default()
-    }
-}
-
-impl std::fmt::Debug for SiteBuffer {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("SiteBuffer")
-    }
+    sites: Scratch<Vec<Site>>,
 }
 
 impl SphFluid {
@@ -148,7 +130,7 @@ impl SphFluid {
             factors: Vec::new(),
             uniform: None,
             stride: 1,
-            sites: SiteBuffer::default(),
+            sites: Scratch::default(),
         }
     }
 
@@ -282,7 +264,7 @@ impl SphFluid {
                 self.style
             )));
         }
-        let mut sites = self.sites.0.lock().unwrap_or_else(|p| p.into_inner());
+        let mut sites = self.sites.lock();
         self.sites(ctx, &mut sites);
         let sites = &sites[..];
         let table = Table {
