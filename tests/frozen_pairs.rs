@@ -5,41 +5,26 @@
 //! bitwise the same for 1 and 2 threads, and the pairs are kept whenever
 //! something reads forces or a pair style needs them.
 
+mod lammps_support;
+
+use lammps_support::{root, simulate};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 use talus::input::source::SourceFile;
-use talus::input::variables::Variable;
-use talus::output::console::{Capture, Console};
-use talus::simulation::{Options, Simulation};
+use talus::output::console::Capture;
+use talus::simulation::Simulation;
 
 /// Runs `inputs/lammps-sph/SCRIPT` with the index variables `vars` and the
 /// commands `extra` just before its `run`; returns the simulation and
 /// its screen output.
 fn run(script: &str, vars: &[(&str, &str)], extra: &str) -> (Simulation, Capture) {
-    let cap = Capture::default();
-    let console = Console::new(Some(Box::new(cap.clone())));
-    let mut sim = Simulation::new(console, Options::default());
-    for (k, v) in vars {
-        let var = Variable::Index {
-            values: vec![v.to_string()],
-            current: 0,
-        };
-        sim.vars.define(k, var).unwrap();
-    }
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("inputs/lammps-sph")
-        .join(script);
+    let path = root().join("inputs/lammps-sph").join(script);
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
         text.contains("\nrun ${nsteps}"),
         "{script} ends with its run"
     );
     let text = text.replace("\nrun ${nsteps}", &format!("\n{extra}\nrun ${{nsteps}}"));
-    let file = SourceFile::new(path.display().to_string(), &text);
-    if let Err(e) = sim.run_file(file) {
-        panic!("{script} failed: {e}\n{}", cap.text());
-    }
-    (sim, cap)
+    simulate(&path, &text, vars)
 }
 
 const WATER: &str = "water_collapse_3d.in";
@@ -233,8 +218,7 @@ fn a_reader_of_forces_defined_after_the_run_is_warned_once() {
 fn with_frozen_pairs_left_out_the_state_is_bitwise_the_same_for_1_and_2_threads() {
     let dir = std::env::temp_dir().join(format!("talus-frozen-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let script =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("inputs/lammps-sph/water_collapse_3d.in");
+    let script = root().join("inputs/lammps-sph").join(WATER);
     let driver = dir.join("in.driver");
     std::fs::write(
         &driver,

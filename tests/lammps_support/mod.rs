@@ -199,9 +199,10 @@ fn box_lengths(dump: &str) -> [f64; 3] {
     len
 }
 
-/// Runs `script` with talus (library, one thread pool as configured) and
-/// `vars`; the final particles and the thermo table.
-pub fn run_talus(script: &str, vars: &[(&str, &str)]) -> Outcome {
+/// Runs `text` (the script at `path`, for messages) with talus (library)
+/// and the index variables `vars`; the simulation and its screen output.
+/// Panics with that output if the script fails.
+pub fn simulate(path: &Path, text: &str, vars: &[(&str, &str)]) -> (Simulation, Capture) {
     let cap = Capture::default();
     let console = Console::new(Some(Box::new(cap.clone())));
     let mut sim = Simulation::new(console, Options::default());
@@ -210,14 +211,23 @@ pub fn run_talus(script: &str, vars: &[(&str, &str)]) -> Outcome {
             values: vec![v.to_string()],
             current: 0,
         };
-        let _ = sim.vars.define(k, var);
+        sim.vars
+            .define(k, var)
+            .expect("a fresh simulation defines it");
     }
+    let file = SourceFile::new(path.display().to_string(), text);
+    if let Err(e) = sim.run_file(file) {
+        panic!("talus failed on {}: {e}\n{}", path.display(), cap.text());
+    }
+    (sim, cap)
+}
+
+/// Runs `script` with talus (library, one thread pool as configured) and
+/// `vars`; the final particles and the thermo table.
+pub fn run_talus(script: &str, vars: &[(&str, &str)]) -> Outcome {
     let path = root().join(script);
     let text = std::fs::read_to_string(&path).unwrap();
-    let file = SourceFile::new(path.display().to_string(), &text);
-    if let Err(e) = sim.run_file(file) {
-        panic!("talus failed on {script}: {e}\n{}", cap.text());
-    }
+    let (sim, cap) = simulate(&path, &text, vars);
     let a = &sim.system.atoms;
     let mut frame = Frame::new();
     for i in 0..a.nlocal {
