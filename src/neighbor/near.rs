@@ -223,17 +223,24 @@ fn pick<const RSQ: bool>(
 mod tests {
     use super::*;
 
-    #[test]
-    fn keeps_the_pairs_within_the_cutoff_in_list_order() {
-        // A line of atoms 0.5 apart: with cutoff 1.0 (strict) an atom keeps
-        // its neighbours at 0.5 only, though the list (radius 1.2) also
-        // holds those at 1.0.
+    /// A line of 600 atoms 0.5 apart (tags 1..600) and its Verlet list
+    /// (cutoff 1.0, skin 0.2).
+    fn line() -> (Vec<Vector3<f64>>, NeighborList) {
         let x: Vec<Vector3<f64>> = (0..600)
             .map(|k| Vector3::new(0.5 * k as f64, 0.0, 0.0))
             .collect();
         let tags: Vec<i64> = (1..=600).collect();
         let mut list = NeighborList::new();
         list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
+        (x, list)
+    }
+
+    #[test]
+    fn keeps_the_pairs_within_the_cutoff_in_list_order() {
+        // A line of atoms 0.5 apart: with cutoff 1.0 (strict) an atom keeps
+        // its neighbours at 0.5 only, though the list (radius 1.2) also
+        // holds those at 1.0.
+        let (x, list) = line();
         let mut near = NearList::new();
         near.build(&list, &x, 1.0);
         assert!(near.covers(1.0) && !near.covers(1.1));
@@ -256,14 +263,9 @@ mod tests {
         // The same line; atoms 0..300 are of class 1 but atom 100 (class
         // 2). An atom of a class keeps its neighbours of no class or
         // another class; atoms of no class keep all.
-        let x: Vec<Vector3<f64>> = (0..600)
-            .map(|k| Vector3::new(0.5 * k as f64, 0.0, 0.0))
-            .collect();
-        let tags: Vec<i64> = (1..=600).collect();
+        let (x, list) = line();
         let mut class: Vec<u32> = (0..600).map(|k| u32::from(k < 300)).collect();
         class[100] = 2;
-        let mut list = NeighborList::new();
-        list.build(&x, &tags, 600, 1.0, 0.2).unwrap();
         let mut live = NearList::new();
         live.build_without(&list, Exclude { class: &class });
         assert!(!live.covers(0.0), "candidates, not a near list");
