@@ -22,6 +22,7 @@ pub mod neighbor;
 pub mod output;
 pub mod plot;
 pub mod run;
+pub mod simd;
 pub mod simulation;
 pub mod sph;
 pub mod styles;
