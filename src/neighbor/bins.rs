@@ -261,40 +261,66 @@ impl CellBins {
             return Err(NeighborError::TooManyAtoms(n));
         }
         self.grid = Grid::covering(positions, min_cell_size, max_cells_for(n))?;
-        let n_cells = self.grid.n_cells();
         let grid = &self.grid;
         self.cell_of.resize(n, 0);
         self.cell_of
             .par_iter_mut()
             .zip(positions.par_iter())
             .for_each(|(c, x)| *c = grid.index(grid.coords(x)) as u32);
+        self.sort_into_cells(positions, |_| true);
+        Ok(())
+    }
 
-        // Counting sort: counts, exclusive prefix sum, scatter in index order.
+    /// Bins the atoms `i` with `keep(i)` only, on the grid of `all` (bins
+    /// of the same `positions`): a search around any atom, kept or not,
+    /// may use these bins ([`CellBins::cell_of`] covers every atom).
+    pub fn build_subset(
+        &mut self,
+        all: &CellBins,
+        positions: &[Vector3<f64>],
+        keep: impl Fn(usize) -> bool,
+    ) {
+        self.grid = all.grid.clone();
+        self.cell_of.clear();
+        self.cell_of.extend_from_slice(&all.cell_of);
+        self.sort_into_cells(positions, keep);
+    }
+
+    /// Counting sort of the atoms with `keep` by `cell_of`: counts,
+    /// exclusive prefix sum, scatter in index order; then the positions in
+    /// slot order.
+    fn sort_into_cells(&mut self, positions: &[Vector3<f64>], keep: impl Fn(usize) -> bool) {
+        let n_cells = self.grid.n_cells();
         self.cell_start.clear();
         self.cell_start.resize(n_cells + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
+        let mut kept = 0;
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            if keep(i) {
+                self.cell_start[c as usize + 1] += 1;
+                kept += 1;
+            }
         }
         for c in 0..n_cells {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.slots.resize(n, 0);
+        self.slots.resize(kept, 0);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            let s = &mut self.cell_start[c as usize];
-            self.slots[*s as usize] = i as u32;
-            *s += 1;
+            if keep(i) {
+                let s = &mut self.cell_start[c as usize];
+                self.slots[*s as usize] = i as u32;
+                *s += 1;
+            }
         }
         // The scatter advanced each start to the next cell's start: shift back.
         self.cell_start.copy_within(0..n_cells, 1);
         self.cell_start[0] = 0;
 
-        self.sorted_x.resize(n, Vector3::zeros());
+        self.sorted_x.resize(kept, Vector3::zeros());
         let slots = &self.slots;
         self.sorted_x
             .par_iter_mut()
             .zip(slots.par_iter())
             .for_each(|(x, &i)| *x = positions[i as usize]);
-        Ok(())
     }
 
     /// The grid of the last build.

@@ -10,6 +10,8 @@
 //!   each list sorted by tag so that gather loops sum in the same order for any
 //!   thread or rank count (see `docs/architecture.md`, "The step"), plus the
 //!   skin/2 displacement test that decides a rebuild.
+//! - [`pairs`]: which pairs a list holds (all, or by classes of atoms) and
+//!   the search of one atom's neighbours.
 //! - [`near`]: the entries of a Verlet list closer than the cutoff for the
 //!   current positions, picked once per force evaluation.
 //! - [`policy`]: the LAMMPS `neigh_modify every/delay/check/once` policy.
@@ -22,6 +24,7 @@
 pub mod bins;
 pub mod error;
 pub mod near;
+pub mod pairs;
 pub mod policy;
 pub mod sort;
 pub mod verlet;
@@ -32,6 +35,7 @@ mod testutil;
 pub use bins::{CellBins, Grid, Stencil};
 pub use error::NeighborError;
 pub use near::{Exclude, NearList};
+pub use pairs::Pairs;
 pub use policy::RebuildPolicy;
 pub use sort::{apply_permutation, SpatialSort};
 pub use verlet::NeighborList;

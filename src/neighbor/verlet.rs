@@ -1,10 +1,12 @@
 //! Full Verlet neighbour lists with a skin, in CSR form, each list sorted by
 //! tag (see `docs/architecture.md`, "The step").
 //!
-//! **Criterion.** Atom `j` is a neighbour of local atom `i` when `j != i` and
+//! **Criterion.** Atom `j` is a neighbour of local atom `i` when `j != i`,
 //! `(x_j - x_i).norm_squared() <= (cutoff + skin)^2`, evaluated in `f64`
-//! exactly as written (inclusive at the list radius). Halo atoms are listed
-//! but have no lists of their own (full list, newton off).
+//! exactly as written (inclusive at the list radius), and the pair is one
+//! of those asked for ([`Pairs`]: all, all but those within a class, or
+//! only those). Halo atoms are listed but have no lists of their own (full
+//! list, newton off).
 //!
 //! **Order.** Each list is sorted by tag; atoms that share a tag (periodic
 //! images of one atom, possible when a box is shorter than twice the list
@@ -14,12 +16,14 @@
 //! where an atom sits in the slice, so gather sums run in the same order for
 //! any thread or rank count.
 //!
-//! **Build.** Bins, a global tag order of all atoms (parallel sort), then a
-//! count pass, a prefix sum and a fill pass over local atoms in parallel; each
-//! atom's entries are written as tag ranks, sorted as plain integers and mapped
-//! back to indices. Every entry is a function of the inputs alone, so the
-//! result is the same for any number of rayon threads. All buffers are kept
-//! and reused by the next build.
+//! **Build.** Bins (and, for a class, bins of the atoms it searches:
+//! `pairs`), a global tag order of all atoms (parallel sort of integer
+//! keys), then one pass over blocks of local atoms in parallel: each atom's
+//! neighbours are written as tag ranks to its block's buffer and sorted as
+//! plain integers; a prefix sum of the counts places the blocks, whose
+//! ranks are mapped back to indices. Every entry is a function of the
+//! inputs alone, so the result is the same for any number of rayon
+//! threads. The list's buffers are kept and reused by the next build.
 
 use std::cmp::Ordering;
 
@@ -27,6 +31,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::bins::{CellBins, Stencil};
+use super::pairs::{single_class, Pairs, Ranked, Search};
 use super::NeighborError;
 
 /// Default cells per list radius along each axis (LAMMPS's default bin
@@ -56,13 +61,16 @@ pub struct NeighborList {
     built: bool,
     x_at_build: Vec<Vector3<f64>>,
     bins: CellBins,
+    /// The bins of [`Pairs::subset`] (empty when none).
+    sub: CellBins,
     stencil: Stencil,
     /// Tag order: position in the order -> atom index.
     order: Vec<u32>,
     /// Atom index -> position in the tag order (scratch).
     rank: Vec<u32>,
-    /// Bin slot -> position in the tag order.
+    /// Bin slot -> position in the tag order, for `bins` and `sub`.
     slot_rank: Vec<u32>,
+    sub_rank: Vec<u32>,
 }
 
 /// The total order of every neighbour list (see the module docs).
@@ -75,89 +83,6 @@ fn tag_order(tags: &[i64], x: &[Vector3<f64>], a: usize, b: usize) -> Ordering {
         .then_with(|| a.cmp(&b))
 }
 
-/// What the search of one atom's neighbours reads.
-struct Search<'a> {
-    bins: &'a CellBins,
-    stencil: &'a Stencil,
-    positions: &'a [Vector3<f64>],
-    r2: f64,
-}
-
-impl Search<'_> {
-    /// Number of neighbours of atom `i`.
-    fn count(&self, i: usize) -> u32 {
-        let (xi, me) = (self.positions[i], i as u32);
-        let (xs, slots) = (self.bins.sorted_positions(), self.bins.slots());
-        let mut k = 0u32;
-        self.bins
-            .for_each_near_range(self.stencil, self.bins.cell_of(i), |r| {
-                k += count_hits(&xs[r.clone()], &slots[r], xi, me, self.r2);
-            });
-        k
-    }
-
-    /// Writes `value[slot]` of every neighbour of atom `i`, in slot order,
-    /// to the front of `buf` (grown as needed, never shrunk); returns how many.
-    fn collect(&self, i: usize, value: &[u32], buf: &mut Vec<u32>) -> usize {
-        let (xi, me) = (self.positions[i], i as u32);
-        let (xs, slots) = (self.bins.sorted_positions(), self.bins.slots());
-        let mut k = 0;
-        self.bins
-            .for_each_near_range(self.stencil, self.bins.cell_of(i), |r| {
-                if buf.len() < k + r.len() {
-                    buf.resize(2 * (k + r.len()), 0);
-                }
-                let out = &mut buf[k..];
-                k += write_hits(
-                    &xs[r.clone()],
-                    &slots[r.clone()],
-                    &value[r],
-                    xi,
-                    me,
-                    self.r2,
-                    out,
-                );
-            });
-        k
-    }
-}
-
-/// Whether a candidate at `x` with atom index `j` is a neighbour of atom
-/// `me` at `xi` (the criterion of the module docs).
-#[inline(always)]
-fn is_hit(x: &Vector3<f64>, j: u32, xi: &Vector3<f64>, me: u32, r2: f64) -> bool {
-    ((x - xi).norm_squared() <= r2) & (j != me)
-}
-
-/// Number of neighbours among one contiguous run of candidates. Branch-free
-/// and with a local accumulator (a separate function so that it stays in a
-/// register), as the hit rate is ~25% and unpredictable.
-fn count_hits(xs: &[Vector3<f64>], slots: &[u32], xi: Vector3<f64>, me: u32, r2: f64) -> u32 {
-    xs.iter()
-        .zip(slots)
-        .map(|(x, &j)| u32::from(is_hit(x, j, &xi, me, r2)))
-        .sum()
-}
-
-/// Writes `values` of the neighbours among one run of candidates to the
-/// front of `out` (at least as long as the run), branch-free; returns how many.
-fn write_hits(
-    xs: &[Vector3<f64>],
-    slots: &[u32],
-    values: &[u32],
-    xi: Vector3<f64>,
-    me: u32,
-    r2: f64,
-    out: &mut [u32],
-) -> usize {
-    let mut k = 0;
-    for ((x, &j), &v) in xs.iter().zip(slots).zip(values) {
-        out[k] = v;
-        k += usize::from(is_hit(x, j, &xi, me, r2));
-    }
-    k
-}
-
 impl NeighborList {
     /// An empty, unbuilt list.
     pub fn new() -> Self {
@@ -166,7 +91,8 @@ impl NeighborList {
 
     /// Rebuilds the list for `positions` (local atoms first, then halo atoms)
     /// with global `tags`, the first `n_local` atoms being local, and list
-    /// radius `cutoff + skin`. Stores the local positions for the skin test.
+    /// radius `cutoff + skin`, with every pair. Stores the local positions
+    /// for the skin test.
     ///
     /// Errors: invalid cutoff or skin, mismatched lengths, non-finite
     /// positions, more than `u32::MAX - 1` atoms or `u32::MAX` pairs. After
@@ -179,6 +105,20 @@ impl NeighborList {
         cutoff: f64,
         skin: f64,
     ) -> Result<(), NeighborError> {
+        self.build_pairs(positions, tags, n_local, cutoff, skin, Pairs::All)
+    }
+
+    /// [`NeighborList::build`] with the pairs of `pairs` only; its classes
+    /// (if any) index like `positions` (else a length error).
+    pub fn build_pairs(
+        &mut self,
+        positions: &[Vector3<f64>],
+        tags: &[i64],
+        n_local: usize,
+        cutoff: f64,
+        skin: f64,
+        pairs: Pairs,
+    ) -> Result<(), NeighborError> {
         self.built = false;
         self.offsets.clear();
         self.neighbors.clear();
@@ -189,11 +129,18 @@ impl NeighborList {
             return Err(NeighborError::InvalidCutoff { cutoff, skin });
         }
         let n = positions.len();
-        if tags.len() != n {
+        let lengths = [
+            ("tags (one per position)", tags.len()),
+            (
+                "classes (one per position)",
+                pairs.classes().map_or(n, <[u32]>::len),
+            ),
+        ];
+        if let Some(&(what, found)) = lengths.iter().find(|l| l.1 != n) {
             return Err(NeighborError::LengthMismatch {
-                what: "tags (one per position)",
+                what,
                 expected: n,
-                found: tags.len(),
+                found,
             });
         }
         if n_local > n {
@@ -205,44 +152,47 @@ impl NeighborList {
         }
         let bin_size = self.bin_size.unwrap_or(radius / DEFAULT_CELLS_PER_RADIUS);
         self.bins.build(positions, bin_size)?;
+        match pairs.subset() {
+            Some(keep) => self.sub.build_subset(&self.bins, positions, keep),
+            None => self.sub.build_subset(&self.bins, positions, |_| false),
+        }
         self.stencil.rebuild(self.bins.grid(), radius);
         self.rank_by_tag(positions, tags);
 
         let search = Search {
-            bins: &self.bins,
+            all: Ranked {
+                bins: &self.bins,
+                rank: &self.slot_rank,
+            },
+            sub: Ranked {
+                bins: &self.sub,
+                rank: &self.sub_rank,
+            },
             stencil: &self.stencil,
             positions,
             r2: radius * radius,
+            pairs,
+            one_class: pairs.classes().is_some_and(single_class),
         };
         self.offsets.resize(n_local + 1, 0);
-        self.offsets[1..]
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(BLOCK)
-            .for_each(|(i, count)| {
-                *count = search.count(i);
-            });
+        let blocks = gather(&search, &mut self.offsets[1..]);
         let mut total = 0u64;
         for o in &mut self.offsets[1..] {
             total += u64::from(*o);
             *o = u32::try_from(total).map_err(|_| NeighborError::TooManyPairs(total))?;
         }
         self.neighbors.resize(total as usize, 0);
-        fill(
-            &search,
-            &self.offsets,
-            &self.slot_rank,
-            &self.order,
-            &mut self.neighbors,
-        );
+        place(blocks, &self.order, &mut self.neighbors);
 
         // The search scratch (bins, tag order: ~44 B per atom) is rebuilt
         // from scratch by every build; freeing it here keeps it from adding
         // to the memory of the force passes in between
         // (docs/performance.md, "Granular pair style").
         self.bins.release();
+        self.sub.release();
         self.order = Vec::new();
         self.slot_rank = Vec::new();
+        self.sub_rank = Vec::new();
         self.x_at_build.extend_from_slice(&positions[..n_local]);
         self.cutoff = cutoff;
         self.skin = skin;
@@ -251,23 +201,101 @@ impl NeighborList {
     }
 
     /// Sorts all atoms into the tag order and records each bin slot's rank.
+    /// Tags spanning less than 2^32 sort as integer keys (tag, index), and
+    /// runs of one tag (periodic images) are then re-sorted by
+    /// [`tag_order`]; wider tags sort by [`tag_order`] alone.
     fn rank_by_tag(&mut self, positions: &[Vector3<f64>], tags: &[i64]) {
         let n = positions.len();
+        let lo = tags.par_iter().copied().min().unwrap_or(0);
+        let hi = tags.par_iter().copied().max().unwrap_or(0);
+        let by_order = |a: &u32, b: &u32| tag_order(tags, positions, *a as usize, *b as usize);
         self.order.clear();
-        self.order.extend(0..n as u32);
-        self.order
-            .par_sort_unstable_by(|&a, &b| tag_order(tags, positions, a as usize, b as usize));
+        if (hi as i128 - lo as i128) < 1 << 32 {
+            let mut keys: Vec<u64> = (0..n)
+                .into_par_iter()
+                .map(|a| ((tags[a] - lo) as u64) << 32 | a as u64)
+                .collect();
+            keys.par_sort_unstable();
+            self.order.extend(keys.iter().map(|&k| k as u32));
+            let mut start = 0;
+            while start < n {
+                let tag = tags[self.order[start] as usize];
+                let run = self.order[start..]
+                    .iter()
+                    .take_while(|&&a| tags[a as usize] == tag)
+                    .count();
+                if run > 1 {
+                    self.order[start..start + run].sort_unstable_by(by_order);
+                }
+                start += run;
+            }
+        } else {
+            self.order.extend(0..n as u32);
+            self.order.par_sort_unstable_by(by_order);
+        }
         self.rank.resize(n, 0);
         for (k, &a) in self.order.iter().enumerate() {
             self.rank[a as usize] = k as u32;
         }
         let rank = &self.rank;
-        self.slot_rank.resize(n, 0);
-        self.slot_rank
-            .par_iter_mut()
-            .zip(self.bins.slots().par_iter())
-            .for_each(|(r, &a)| *r = rank[a as usize]);
+        for (bins, out) in [
+            (&self.bins, &mut self.slot_rank),
+            (&self.sub, &mut self.sub_rank),
+        ] {
+            out.resize(bins.slots().len(), 0);
+            out.par_iter_mut()
+                .zip(bins.slots().par_iter())
+                .for_each(|(r, &a)| *r = rank[a as usize]);
+        }
         self.rank = Vec::new();
+    }
+
+    /// Changes which pairs the list holds without searching anew the pairs
+    /// it keeps: adds back the pairs within a class of `back` (searched at
+    /// `positions` with the radius of the last build: the pairs of the
+    /// last build when those atoms have not moved since), then leaves out
+    /// those within a class of `out`. The lists stay in tag order; the
+    /// positions of the last build (the skin test) stay as they are. An
+    /// unbuilt list stays unbuilt; after an error the list is unchanged.
+    pub fn regroup(
+        &mut self,
+        positions: &[Vector3<f64>],
+        tags: &[i64],
+        back: Option<&[u32]>,
+        out: Option<&[u32]>,
+    ) -> Result<(), NeighborError> {
+        if !self.built {
+            return Ok(());
+        }
+        let n_local = self.n_local();
+        let mut rows: Vec<Vec<u32>> = (0..n_local).map(|i| self.iter(i).to_vec()).collect();
+        if let Some(class) = back {
+            let mut within = NeighborList::new();
+            within.set_bin_size(self.bin_size);
+            let (cutoff, skin) = (self.cutoff, self.skin);
+            within.build_pairs(positions, tags, n_local, cutoff, skin, Pairs::Within(class))?;
+            let by_tag = |a: u32, b: u32| tag_order(tags, positions, a as usize, b as usize);
+            for (i, row) in rows.iter_mut().enumerate() {
+                *row = merge(row, within.iter(i), by_tag);
+            }
+        }
+        if let Some(class) = out {
+            let except = Pairs::Except(class);
+            for (i, row) in rows.iter_mut().enumerate() {
+                row.retain(|&j| except.keeps(class[i], class[j as usize]));
+            }
+        }
+        let total: usize = rows.iter().map(Vec::len).sum();
+        let total = u32::try_from(total).map_err(|_| NeighborError::TooManyPairs(total as u64))?;
+        self.neighbors.clear();
+        self.offsets.clear();
+        self.offsets.push(0);
+        for row in &rows {
+            self.neighbors.extend_from_slice(row);
+            self.offsets.push(self.neighbors.len() as u32);
+        }
+        debug_assert_eq!(self.neighbors.len(), total as usize);
+        Ok(())
     }
 
     /// Sets the minimum cell edge used to bin atoms (`neigh_modify binsize`);
@@ -321,9 +349,11 @@ impl NeighborList {
             + self.neighbors.capacity()
             + self.order.capacity()
             + self.rank.capacity()
-            + self.slot_rank.capacity())
+            + self.slot_rank.capacity()
+            + self.sub_rank.capacity())
             + std::mem::size_of::<Vector3<f64>>() * self.x_at_build.capacity()
             + self.bins.memory_bytes()
+            + self.sub.memory_bytes()
     }
 
     /// Kernel support of the last build.
@@ -378,33 +408,65 @@ impl NeighborList {
     }
 }
 
-/// Fill pass: writes each atom's neighbours as tag ranks into its CSR slice,
-/// sorts them and maps them back to atom indices. Blocks of [`BLOCK`] atoms
-/// own disjoint slices, so the pass needs no synchronisation.
-fn fill(search: &Search, offsets: &[u32], slot_rank: &[u32], order: &[u32], out: &mut [u32]) {
-    let n_local = offsets.len() - 1;
-    let mut blocks = Vec::with_capacity(n_local.div_ceil(BLOCK));
+/// The entries of two lists sorted by `order`, merged in that order.
+fn merge(a: &[u32], b: &[u32], order: impl Fn(u32, u32) -> Ordering) -> Vec<u32> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        if order(b[j], a[i]) == Ordering::Less {
+            out.push(b[j]);
+            j += 1;
+        } else {
+            out.push(a[i]);
+            i += 1;
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
+}
+
+/// The one search pass: for each block of [`BLOCK`] local atoms (in
+/// parallel), the tag ranks of each atom's neighbours, sorted, one atom
+/// after the other, and each atom's count in `counts` (`counts[i]`: atom
+/// `i`).
+fn gather(search: &Search, counts: &mut [u32]) -> Vec<Vec<u32>> {
+    counts
+        .par_chunks_mut(BLOCK)
+        .enumerate()
+        .map(|(b, counts)| {
+            let mut buf = Vec::new();
+            let mut k = 0;
+            for (a, count) in counts.iter_mut().enumerate() {
+                let hits = search.collect(b * BLOCK + a, &mut buf, k);
+                buf[k..k + hits].sort_unstable();
+                *count = hits as u32;
+                k += hits;
+            }
+            buf.truncate(k);
+            buf
+        })
+        .collect()
+}
+
+/// Writes the blocks of [`gather`] one after the other, ranks mapped back to
+/// atom indices through the tag `order`; blocks own disjoint slices of
+/// `out`, so they are placed in parallel.
+fn place(blocks: Vec<Vec<u32>>, order: &[u32], out: &mut [u32]) {
+    let mut slices = Vec::with_capacity(blocks.len());
     let mut rest = out;
-    for a0 in (0..n_local).step_by(BLOCK) {
-        let a1 = (a0 + BLOCK).min(n_local);
-        let len = (offsets[a1] - offsets[a0]) as usize;
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
-        blocks.push((a0, a1, head));
+    for ranks in &blocks {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(ranks.len());
+        slices.push(head);
         rest = tail;
     }
-    blocks
+    debug_assert!(rest.is_empty(), "blocks and counts disagree");
+    slices
         .into_par_iter()
-        .for_each_init(Vec::new, |buf, (a0, a1, chunk)| {
-            let base = offsets[a0] as usize;
-            for i in a0..a1 {
-                let list = &mut chunk[offsets[i] as usize - base..offsets[i + 1] as usize - base];
-                let k = search.collect(i, slot_rank, buf);
-                debug_assert_eq!(k, list.len(), "count and fill passes disagree");
-                let ranks = &mut buf[..k];
-                ranks.sort_unstable();
-                for (v, &r) in list.iter_mut().zip(ranks.iter()) {
-                    *v = order[r as usize];
-                }
+        .zip(blocks.par_iter())
+        .for_each(|(out, ranks)| {
+            for (v, &r) in out.iter_mut().zip(ranks) {
+                *v = order[r as usize];
             }
         });
 }

@@ -353,7 +353,10 @@ impl Engine {
         if fresh {
             self.setup(system)?;
         } else {
-            self.frozen.mark(&system.atoms, &self.list);
+            self.frozen.mark(&system.atoms);
+            let step = system.step;
+            (self.frozen.fit(&mut self.list, &system.atoms))
+                .map_err(|error| RunError::Neighbor { step, error })?;
         }
         monitor.setup(self, system, fresh)?;
         let rebuilds_before = self.rebuilds;
@@ -550,14 +553,12 @@ impl Engine {
         lap(&mut self.timers.comm, t);
         bordered.map_err(|error| RunError::Comm { step, error })?;
         let t = Instant::now();
-        let built = self
-            .list
-            .build(&atoms.x, &atoms.tag, atoms.nlocal, cutoff, self.skin);
+        self.frozen.mark(atoms);
+        let (x, tag, pairs) = (&atoms.x, &atoms.tag, self.frozen.pairs());
+        let built = (self.list).build_pairs(x, tag, atoms.nlocal, cutoff, self.skin, pairs);
         lap(&mut self.timers.neigh, t);
         built.map_err(|error| RunError::Neighbor { step, error })?;
-        let t = Instant::now();
-        self.frozen.mark(atoms, &self.list);
-        lap(&mut self.timers.neigh, t);
+        self.frozen.built();
         self.steps_since_build = 0;
         self.rebuilds += 1;
         Ok(())
@@ -583,15 +584,11 @@ impl Engine {
         let Some(pair) = self.pair.as_deref() else {
             return Ok(());
         };
-        let frozen = pair.near_cutoff().and(self.frozen.atoms());
+        let frozen = self.frozen.atoms();
         match pair.near_cutoff() {
             Some(cutoff) => {
                 let t = Instant::now();
-                let x = &system.atoms.x;
-                match self.frozen.live() {
-                    Some(live) => self.near.build(live, x, cutoff),
-                    None => self.near.build(&self.list, x, cutoff),
-                }
+                self.near.build(&self.list, &system.atoms.x, cutoff);
                 lap(&mut self.timers.pair, t);
             }
             None => self.near.invalidate(),

@@ -20,13 +20,17 @@
 //! The forces `f` of frozen atoms then lack the part of those pairs.
 //!
 //! At every neighbour-list build the frozen atoms get their classes
-//! ([`FrozenAtoms::class`]) and the Verlet list is copied without the
-//! pairs within a class ([`Frozen::live`]); the near list of each step is
-//! picked from that copy. The Verlet list itself keeps every pair.
+//! ([`FrozenAtoms::class`]) first, and the Verlet list is built without
+//! the pairs within a class ([`Frozen::pairs`]): a frozen atom of the one
+//! class of resting walls searches only the atoms that are not frozen, so
+//! those pairs cost nothing; the near list of each step is picked from
+//! that list. A run that skips its set-up (`run ... pre no`) and leaves out
+//! other pairs than the list's build did has the list fitted
+//! ([`Frozen::fit`]).
 
 use super::{Compute, Dump, Fix, Pair};
 use crate::comm::Comm;
-use crate::neighbor::{Exclude, NearList, NeighborList};
+use crate::neighbor::{NeighborError, NeighborList, Pairs};
 use crate::system::atoms::Atoms;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -79,6 +83,11 @@ pub struct FrozenAtoms<'a> {
     /// Changes whenever the classes were computed anew (a new run, atoms
     /// reordered, halos rebuilt): caches over them are then stale.
     pub marking: u64,
+    /// Changes at every run's start. Within a run the frozen atoms keep
+    /// their positions (halo images included) and velocity estimates, so
+    /// a value of a frozen atom computed from its frozen partners holds,
+    /// by tag, for the whole run.
+    pub run: u64,
 }
 
 /// The frozen atoms of a run and whether their pairs are left out.
@@ -92,9 +101,11 @@ pub struct Frozen {
     class: Vec<u32>,
     /// A late reader of forces was warned ([`Frozen::warn_once`]).
     warned: bool,
-    /// The Verlet list without the pairs within a class (only while on).
-    live: NearList,
+    /// The classes the Verlet list was built without (`None`: with every
+    /// pair).
+    list_class: Option<Vec<u32>>,
     markings: u64,
+    runs: u64,
 }
 
 impl Frozen {
@@ -102,6 +113,7 @@ impl Frozen {
     /// marked ([`Frozen::mark`]) next.
     pub fn decide(&mut self, r: &Readers, atoms: &Atoms, comm: &dyn Comm) {
         self.bits = Bits::of(r.fixes);
+        self.runs += 1;
         let mask = &atoms.mask[..atoms.nlocal];
         let local = mask.iter().filter(|&&m| self.bits.frozen(m)).count();
         self.count = comm.allreduce_sum(local as f64) as u64;
@@ -149,13 +161,12 @@ impl Frozen {
         None
     }
 
-    /// Classifies the atoms, local and halo ([`FrozenAtoms::class`]), and
-    /// copies `list` (built for them) without the pairs within a class:
-    /// after every neighbour-list build.
-    pub fn mark(&mut self, atoms: &Atoms, list: &NeighborList) {
+    /// Classifies the atoms, local and halo ([`FrozenAtoms::class`]):
+    /// before every neighbour-list build, and at the start of a run that
+    /// skips its set-up.
+    pub fn mark(&mut self, atoms: &Atoms) {
         self.markings += 1;
         self.class.clear();
-        self.live.invalidate();
         if !self.on {
             return;
         }
@@ -179,13 +190,36 @@ impl Frozen {
             };
             self.class.push(class);
         }
-        (self.live).build_without(list, Exclude { class: &self.class });
     }
 
-    /// The Verlet list without the pairs of frozen atoms, while they are
-    /// left out.
-    pub fn live(&self) -> Option<&NearList> {
-        self.on.then_some(&self.live)
+    /// The pairs the Verlet list holds: all but those within a class
+    /// while they are left out, else all.
+    pub fn pairs(&self) -> Pairs<'_> {
+        if self.on {
+            Pairs::Except(&self.class)
+        } else {
+            Pairs::All
+        }
+    }
+
+    /// Records that the Verlet list was just built with [`Frozen::pairs`].
+    pub fn built(&mut self) {
+        self.list_class = self.on.then(|| self.class.clone());
+    }
+
+    /// Fits `list`, built for `atoms` in an earlier run, to the pairs of
+    /// this run's marking ([`Frozen::pairs`]) when they differ from those
+    /// it was built with: the pairs its build left out come back (their
+    /// atoms were frozen, so they still are where they were at the build)
+    /// and this run's are left out.
+    pub fn fit(&mut self, list: &mut NeighborList, atoms: &Atoms) -> Result<(), NeighborError> {
+        let now = self.on.then_some(&self.class[..]);
+        if self.list_class.as_deref() == now {
+            return Ok(());
+        }
+        list.regroup(&atoms.x, &atoms.tag, self.list_class.as_deref(), now)?;
+        self.built();
+        Ok(())
     }
 
     /// Whether to warn a reader of forces: the pairs are left out and no
@@ -211,6 +245,7 @@ impl Frozen {
         self.on.then_some(FrozenAtoms {
             class: &self.class,
             marking: self.markings,
+            run: self.runs,
         })
     }
 

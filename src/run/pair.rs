@@ -16,15 +16,18 @@ use std::collections::BTreeMap;
 pub struct PairContext<'a> {
     /// All atoms, local then halo.
     pub atoms: &'a mut Atoms,
-    /// Neighbours of each local atom (indices into `atoms`), sorted by tag.
+    /// Neighbours of each local atom (indices into `atoms`), sorted by tag;
+    /// without the pairs of frozen atoms while the engine leaves them out
+    /// ([`PairContext::frozen`]).
     pub neighbors: &'a NeighborList,
     /// The neighbours within [`Pair::near_cutoff`] for the current
     /// positions (built only for styles that ask for it).
     pub near: &'a NearList,
     /// When the engine leaves out the pairs of frozen atoms (see
     /// [`crate::run::frozen`]): which atoms are frozen.
-    /// [`PairContext::near`] then lacks the entries `j` of a frozen atom
-    /// `i` with `j` of its class (frozen, `vest_j == vest_i`).
+    /// [`PairContext::neighbors`] and [`PairContext::near`] then lack the
+    /// entries `j` of a frozen atom `i` with `j` of its class (frozen,
+    /// `vest_j == vest_i`).
     pub frozen: Option<FrozenAtoms<'a>>,
     /// The regions by ID, in their current motion.
     pub regions: &'a BTreeMap<String, Box<dyn Region>>,
@@ -131,7 +134,8 @@ pub trait Pair: Send + Sync {
 
     /// Whether the style's results stay right when the engine leaves the
     /// pairs of two frozen atoms with equal `vest` out of
-    /// [`PairContext::near`] ([`crate::run::frozen`]): either their terms
+    /// [`PairContext::neighbors`] and [`PairContext::near`]
+    /// ([`crate::run::frozen`]): either their terms
     /// only add to the forces of those atoms (which nothing then reads),
     /// or the style adds them itself from [`PairContext::frozen`].
     /// Default: no, the style needs them.

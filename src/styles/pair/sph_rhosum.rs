@@ -9,12 +9,12 @@
 //! [`crate::sph::lammps_sph::quartic_w`] (`QuarticW`); then the densities are forwarded
 //! to the halo atoms. On other steps the densities are left as they are.
 //!
-//! When the engine leaves the pairs of frozen atoms out of the near list
+//! When the engine leaves the pairs of frozen atoms out of its lists
 //! ([`crate::run::frozen`]), a frozen atom's sum goes on with the terms of
 //! its frozen partners (`j` frozen, `vest_j == vest_i`), which never
-//! change: they are summed once per marking of the frozen atoms (a run's
-//! start and every neighbour-list build), in the tag order of the Verlet
-//! list, and added after the near-list sum.
+//! change during a run: they are summed in tag order (from a list of those
+//! pairs alone, [`Pairs::Within`]) at a run's start and for atoms new to
+//! the rank, kept by tag for the run, and added after the near-list sum.
 
 use super::registry::PairStyleEntry;
 use super::scratch::Scratch;
@@ -22,12 +22,14 @@ use super::sph_table::{parse_numbers, ByTypePair, Table, TypeTable, Uniform};
 use crate::comm::Fields;
 use crate::commands::args::Args;
 use crate::input::diagnostics::Result;
-use crate::neighbor::NearList;
+use crate::neighbor::{NearList, NeighborError, NeighborList, Pairs};
+use crate::run::frozen::FrozenAtoms;
 use crate::run::{ArgError, Pair, PairContext, RunError, TypeMask, WallTable};
 use crate::sph::lammps_sph::QuarticW;
 use crate::system::atoms::Atoms;
 use crate::system::System;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// The registry entry.
 pub const ENTRY: PairStyleEntry = PairStyleEntry {
@@ -70,9 +72,20 @@ pub struct SphRhosum {
     active: Vec<bool>,
     self_w: Vec<Option<f64>>,
     /// The density terms of the pairs of frozen atoms left out of the near
-    /// list, by local atom, and the marking of the frozen atoms they belong
-    /// to.
-    frozen: Scratch<(Option<u64>, Vec<f64>)>,
+    /// list.
+    frozen: Scratch<FrozenSums>,
+}
+
+/// The density terms of the frozen pairs of the local atoms at one marking
+/// of the frozen atoms ([`FrozenAtoms`]).
+#[derive(Debug, Default)]
+struct FrozenSums {
+    /// The run and the marking they are for.
+    run: Option<u64>,
+    marking: Option<u64>,
+    /// By local atom: its tag and its terms (0 for an atom not frozen).
+    tags: Vec<i64>,
+    sums: Vec<f64>,
 }
 
 /// Local atoms per parallel task.
@@ -109,24 +122,24 @@ impl SphRhosum {
         rho
     }
 
-    /// The density terms of local atom `i` from the entries of its Verlet
-    /// list that the near list leaves out (`j` of the frozen class of `i`,
-    /// [`crate::run::frozen::FrozenAtoms::class`]), within the types'
-    /// cutoff, in list order; 0 for an atom that is not frozen.
+    /// The density terms of local atom `i` from its frozen partners
+    /// (`pairs`: the pairs within the classes of
+    /// [`crate::run::frozen::FrozenAtoms::class`], sorted by tag), within
+    /// the types' cutoff, in list order; 0 for an atom that is not frozen.
     fn frozen_sum<K: ByTypePair<QuarticW>>(
-        ctx: &PairContext,
+        a: &Atoms,
+        pairs: &NeighborList,
         kernels: &K,
         class: &[u32],
         i: usize,
     ) -> f64 {
-        let a = &*ctx.atoms;
         let ci = class[i];
         if ci == 0 {
             return 0.0;
         }
         let (ti, xi) = (a.kind[i], a.x[i]);
         let mut rho = 0.0;
-        for &j in ctx.neighbors.iter(i) {
+        for &j in pairs.iter(i) {
             let j = j as usize;
             if class[j] == ci {
                 let rsq = (xi - a.x[j]).norm_squared();
@@ -139,24 +152,68 @@ impl SphRhosum {
         rho
     }
 
+    /// Brings `cache` to the marking of `frozen`: the same local atoms in
+    /// the same order keep their terms; within the run, terms move with
+    /// their atoms' tags; atoms without terms (a new run, atoms new to the
+    /// rank) have them summed from the pairs within the frozen classes.
+    fn update_frozen<K: ByTypePair<QuarticW>>(
+        &self,
+        cache: &mut FrozenSums,
+        a: &Atoms,
+        frozen: FrozenAtoms,
+        kernels: &K,
+    ) -> std::result::Result<(), NeighborError> {
+        let tags = &a.tag[..a.nlocal];
+        let same_run = cache.run == Some(frozen.run);
+        if !(same_run && cache.tags == tags) {
+            let known: HashMap<i64, f64> = if same_run {
+                cache
+                    .tags
+                    .iter()
+                    .copied()
+                    .zip(cache.sums.iter().copied())
+                    .collect()
+            } else {
+                HashMap::new()
+            };
+            let old: Vec<Option<f64>> = tags.iter().map(|t| known.get(t).copied()).collect();
+            if old.iter().all(Option::is_some) {
+                cache.sums = old.into_iter().flatten().collect();
+            } else {
+                let (cutoff, within) = (self.cutoff(), Pairs::Within(frozen.class));
+                let mut pairs = NeighborList::new();
+                pairs.build_pairs(&a.x, &a.tag, a.nlocal, cutoff, 0.0, within)?;
+                (0..a.nlocal)
+                    .into_par_iter()
+                    .with_min_len(CHUNK)
+                    .map(|i| Self::frozen_sum(a, &pairs, kernels, frozen.class, i))
+                    .collect_into_vec(&mut cache.sums);
+            }
+            cache.tags.clear();
+            cache.tags.extend_from_slice(tags);
+        }
+        cache.run = Some(frozen.run);
+        cache.marking = Some(frozen.marking);
+        Ok(())
+    }
+
     /// Sets the density of every local atom of a type the style computes
     /// (in place: the sums read masses, types and the near list only),
     /// with the terms of the frozen pairs when the near list lacks them.
-    fn densities<K: ByTypePair<QuarticW>>(&self, ctx: &mut PairContext, kernels: &K) {
+    fn densities<K: ByTypePair<QuarticW>>(
+        &self,
+        ctx: &mut PairContext,
+        kernels: &K,
+    ) -> std::result::Result<(), RunError> {
         let mut cache = self.frozen.lock();
         if let Some(frozen) = ctx.frozen {
-            let (marking, sums) = &mut *cache;
-            if *marking != Some(frozen.marking) {
-                let ctx = &*ctx;
-                (0..ctx.atoms.nlocal)
-                    .into_par_iter()
-                    .with_min_len(CHUNK)
-                    .map(|i| Self::frozen_sum(ctx, kernels, frozen.class, i))
-                    .collect_into_vec(sums);
-                *marking = Some(frozen.marking);
+            if cache.marking != Some(frozen.marking) {
+                let step = ctx.step;
+                (self.update_frozen(&mut cache, ctx.atoms, frozen, kernels))
+                    .map_err(|error| RunError::Neighbor { step, error })?;
             }
         }
-        let frozen = ctx.frozen.map(|_| &cache.1[..]);
+        let frozen = ctx.frozen.map(|_| &cache.sums[..]);
         let near = ctx.near;
         let Atoms {
             nlocal,
@@ -178,6 +235,7 @@ impl SphRhosum {
                     }
                 }
             });
+        Ok(())
     }
 }
 
@@ -261,7 +319,6 @@ impl Pair for SphRhosum {
                 self.densities(ctx, &table)
             }
         }
-        Ok(())
     }
 
     fn forward_after(&self, _k: usize) -> Fields {
