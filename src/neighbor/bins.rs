@@ -22,6 +22,9 @@ use super::NeighborError;
 /// in adjacent cells; the stencil uses the same margin on its radius.
 const CELL_MARGIN: f64 = 1.0 + 1.0e-9;
 
+/// Entries after the last slot of [`CellBins::padded`].
+pub const PAD: usize = 3;
+
 /// Largest number of cells along one axis (keeps Morton codes in 21 bits).
 pub const MAX_CELLS_PER_AXIS: usize = 1 << 21;
 
@@ -172,6 +175,8 @@ pub struct StencilRow {
     pub dz: i32,
     /// Largest cell offset along x that can hold a point within the radius.
     pub reach_x: u32,
+    /// Flat index offset of cell `(0, dy, dz)` on the grid of the stencil.
+    pub offset: isize,
 }
 
 /// The neighbouring cells of a cell that may hold points within a radius.
@@ -182,6 +187,8 @@ pub struct StencilRow {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Stencil {
     rows: Vec<StencilRow>,
+    /// The largest cell offset along x, y and z.
+    reach: [usize; 3],
 }
 
 impl Stencil {
@@ -201,6 +208,7 @@ impl Stencil {
             g * g
         };
         let (kx, ky, kz) = (reach(0), reach(1), reach(2));
+        self.reach = [kx as usize, ky as usize, kz as usize];
         self.rows.clear();
         for dz in -kz..=kz {
             for dy in -ky..=ky {
@@ -209,10 +217,12 @@ impl Stencil {
                     continue;
                 }
                 let reach_x = (0..=kx).take_while(|&dx| gap2(0, dx) + gyz <= r2).last();
+                let (nx, ny) = (dims[0] as isize, dims[1] as isize);
                 self.rows.push(StencilRow {
                     dy,
                     dz,
                     reach_x: reach_x.unwrap_or(0) as u32,
+                    offset: nx * (dy as isize + ny * dz as isize),
                 });
             }
         }
@@ -240,7 +250,8 @@ pub struct CellBins {
     cell_start: Vec<u32>,
     slots: Vec<u32>,
     cell_of: Vec<u32>,
-    sorted_x: Vec<Vector3<f64>>,
+    /// The x, y and z coordinates in slot order.
+    sorted: [Vec<f64>; 3],
 }
 
 impl CellBins {
@@ -303,7 +314,8 @@ impl CellBins {
         for c in 0..n_cells {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.slots.resize(kept, 0);
+        self.slots.clear();
+        self.slots.resize(kept + PAD, 0);
         for (i, &c) in self.cell_of.iter().enumerate() {
             if keep(i) {
                 let s = &mut self.cell_start[c as usize];
@@ -315,12 +327,14 @@ impl CellBins {
         self.cell_start.copy_within(0..n_cells, 1);
         self.cell_start[0] = 0;
 
-        self.sorted_x.resize(kept, Vector3::zeros());
-        let slots = &self.slots;
-        self.sorted_x
-            .par_iter_mut()
-            .zip(slots.par_iter())
-            .for_each(|(x, &i)| *x = positions[i as usize]);
+        let slots = &self.slots[..kept];
+        for (d, coords) in self.sorted.iter_mut().enumerate() {
+            coords.clear();
+            coords.resize(kept + PAD, 0.0);
+            (coords[..kept].par_iter_mut())
+                .zip(slots.par_iter())
+                .for_each(|(c, &i)| *c = positions[i as usize][d]);
+        }
     }
 
     /// The grid of the last build.
@@ -330,12 +344,26 @@ impl CellBins {
 
     /// Slot to atom index: atoms grouped by cell, increasing within a cell.
     pub fn slots(&self) -> &[u32] {
-        &self.slots
+        &self.slots[..self.slots.len().saturating_sub(PAD)]
     }
 
-    /// Positions in slot order (`sorted_positions()[s] == positions[slots()[s]]`).
-    pub fn sorted_positions(&self) -> &[Vector3<f64>] {
-        &self.sorted_x
+    /// [`CellBins::slots`] and [`CellBins::sorted_coords`] followed by
+    /// [`PAD`] entries (0), so that a vector loop may read a few lanes past
+    /// the end of a slot range (and ignore them).
+    pub fn padded(&self) -> ([&[f64]; 3], &[u32]) {
+        let [x, y, z] = &self.sorted;
+        ([x, y, z], &self.slots)
+    }
+
+    /// The coordinates in slot order, x, y and z apart
+    /// (`sorted_coords()[d][s] == positions[slots()[s]][d]`).
+    pub fn sorted_coords(&self) -> [&[f64]; 3] {
+        let n = self.slots().len();
+        [
+            &self.sorted[0][..n],
+            &self.sorted[1][..n],
+            &self.sorted[2][..n],
+        ]
     }
 
     /// Cell offsets: cell `c` owns slots `cell_starts()[c]..cell_starts()[c + 1]`.
@@ -355,28 +383,27 @@ impl CellBins {
 
     /// Calls `f` with the contiguous slot range of every stencil row around
     /// `cell`, clipped to the grid: together they hold every atom that may
-    /// lie within the stencil radius of any point of `cell`.
-    pub fn for_each_near_range(
-        &self,
-        stencil: &Stencil,
-        cell: usize,
-        mut f: impl FnMut(Range<usize>),
-    ) {
-        let [cx, cy, cz] = self.grid.coords_of_index(cell);
-        let [nx, ny, nz] = self.grid.dims();
-        for row in stencil.rows() {
-            let (Some(y), Some(z)) = (
-                cy.checked_add_signed(row.dy as isize).filter(|&y| y < ny),
-                cz.checked_add_signed(row.dz as isize).filter(|&z| z < nz),
-            ) else {
-                continue;
-            };
-            let reach = row.reach_x as usize;
-            let x_lo = cx.saturating_sub(reach);
-            let x_hi = (cx + reach).min(nx - 1);
-            let first = self.grid.index([x_lo, y, z]);
-            let last = self.grid.index([x_hi, y, z]);
-            f(self.cell_start[first] as usize..self.cell_start[last + 1] as usize);
+    /// lie within the stencil radius of any point of `cell`. `stencil` must
+    /// have been built for this grid ([`StencilRow::offset`]).
+    #[inline]
+    pub fn for_each_near_range(&self, stencil: &Stencil, cell: usize, f: impl FnMut(Range<usize>)) {
+        self.near_ranges(stencil, cell).for_each(f);
+    }
+
+    /// The ranges of [`CellBins::for_each_near_range`], in the same order.
+    #[inline]
+    pub fn near_ranges<'s>(&'s self, stencil: &'s Stencil, cell: usize) -> NearRanges<'s> {
+        let at = self.grid.coords_of_index(cell);
+        let dims = self.grid.dims();
+        let interior =
+            (0..3).all(|d| at[d] >= stencil.reach[d] && at[d] + stencil.reach[d] < dims[d]);
+        NearRanges {
+            cell_start: &self.cell_start,
+            rows: stencil.rows.iter(),
+            cell,
+            at,
+            dims,
+            interior,
         }
     }
 
@@ -387,13 +414,52 @@ impl CellBins {
         self.cell_start = Vec::new();
         self.slots = Vec::new();
         self.cell_of = Vec::new();
-        self.sorted_x = Vec::new();
+        self.sorted = Default::default();
     }
 
     /// Bytes held by the bins' buffers (capacity, not length).
     pub fn memory_bytes(&self) -> usize {
         4 * (self.cell_start.capacity() + self.slots.capacity() + self.cell_of.capacity())
-            + std::mem::size_of::<Vector3<f64>>() * self.sorted_x.capacity()
+            + 8 * self.sorted.iter().map(Vec::capacity).sum::<usize>()
+    }
+}
+
+/// The slot ranges of the stencil rows around one cell
+/// ([`CellBins::near_ranges`]): rows of a cell whose whole stencil lies in
+/// the grid need no clipping.
+pub struct NearRanges<'s> {
+    cell_start: &'s [u32],
+    rows: std::slice::Iter<'s, StencilRow>,
+    cell: usize,
+    at: [usize; 3],
+    dims: [usize; 3],
+    interior: bool,
+}
+
+impl Iterator for NearRanges<'_> {
+    type Item = Range<usize>;
+
+    #[inline]
+    fn next(&mut self) -> Option<Range<usize>> {
+        let [cx, cy, cz] = self.at;
+        let [nx, ny, nz] = self.dims;
+        loop {
+            let row = self.rows.next()?;
+            let reach = row.reach_x as usize;
+            let centre = self.cell.wrapping_add_signed(row.offset);
+            if self.interior {
+                let (first, end) = (centre - reach, centre + reach + 1);
+                return Some(self.cell_start[first] as usize..self.cell_start[end] as usize);
+            }
+            let y = cy.wrapping_add_signed(row.dy as isize);
+            let z = cz.wrapping_add_signed(row.dz as isize);
+            if y >= ny || z >= nz {
+                continue;
+            }
+            let first = centre - reach.min(cx);
+            let last = centre + reach.min(nx - 1 - cx);
+            return Some(self.cell_start[first] as usize..self.cell_start[last + 1] as usize);
+        }
     }
 }
 
@@ -474,7 +540,9 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s), "every atom is in exactly one cell");
         for (s, &a) in bins.slots().iter().enumerate() {
-            assert_eq!(bins.sorted_positions()[s], x[a as usize]);
+            for d in 0..3 {
+                assert_eq!(bins.sorted_coords()[d][s], x[a as usize][d]);
+            }
         }
         assert_eq!(bins.cell_starts().last().copied(), Some(2000));
     }

@@ -23,6 +23,7 @@
 
 pub mod bins;
 pub mod error;
+mod hits;
 pub mod near;
 pub mod pairs;
 pub mod policy;

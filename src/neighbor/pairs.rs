@@ -16,6 +16,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::bins::{CellBins, Stencil};
+use super::hits::{scan_all, write_hits, Centre, Run};
 
 /// Which pairs a [`super::NeighborList`] holds, by a class of each atom
 /// (indexed like the positions; 0: none).
@@ -89,6 +90,8 @@ pub(super) struct Search<'a> {
     pub pairs: Pairs<'a>,
     /// [`single_class`] of the classes of `pairs`.
     pub one_class: bool,
+    /// The AVX2 form of the hit test ([`crate::simd::avx2`]).
+    pub avx2: bool,
 }
 
 impl Search<'_> {
@@ -97,23 +100,27 @@ impl Search<'_> {
     /// returns how many.
     pub fn collect(&self, i: usize, buf: &mut Vec<u32>, at: usize) -> usize {
         let Some(class) = self.pairs.classes() else {
-            return scan(self, self.all, i, buf, at, |_| true);
+            return scan(self, self.all, i, buf, at, None);
         };
         let ci = class[i];
         match (self.pairs, ci, self.one_class) {
-            (Pairs::Except(_), 0, _) => scan(self, self.all, i, buf, at, |_| true),
+            (Pairs::Except(_), 0, _) => scan(self, self.all, i, buf, at, None),
             (Pairs::Within(_), 0, _) => 0,
-            (_, _, true) => scan(self, self.sub, i, buf, at, |_| true),
+            (_, _, true) => scan(self, self.sub, i, buf, at, None),
             (Pairs::Within(_), _, false) => {
-                scan(self, self.sub, i, buf, at, |j| class[j as usize] == ci)
+                let same = |j: u32| class[j as usize] == ci;
+                scan(self, self.sub, i, buf, at, Some(&same))
             }
-            (_, _, false) => scan(self, self.all, i, buf, at, |j| class[j as usize] != ci),
+            (_, _, false) => {
+                let other = |j: u32| class[j as usize] != ci;
+                scan(self, self.all, i, buf, at, Some(&other))
+            }
         }
     }
 }
 
 /// [`Search::collect`] in the bins `b`, keeping the candidates `j` with
-/// `keep(j)`.
+/// `keep(j)` (`None`: all).
 #[inline(always)]
 fn scan(
     s: &Search,
@@ -121,56 +128,153 @@ fn scan(
     i: usize,
     buf: &mut Vec<u32>,
     at: usize,
-    keep: impl Fn(u32) -> bool,
+    keep: Option<&dyn Fn(u32) -> bool>,
 ) -> usize {
-    let (xi, me) = (s.positions[i], i as u32);
-    let (xs, slots) = (b.bins.sorted_positions(), b.bins.slots());
+    let c = Centre {
+        x: s.positions[i],
+        me: i as u32,
+        r2: s.r2,
+    };
+    let Some(keep) = keep else {
+        return scan_all(b.bins, b.rank, s.stencil, c, buf, at, s.avx2);
+    };
+    let ([xs, ys, zs], slots) = (b.bins.sorted_coords(), b.bins.slots());
     let mut k = at;
-    b.bins
-        .for_each_near_range(s.stencil, b.bins.cell_of(i), |r| {
-            if buf.len() < k + r.len() {
-                buf.resize(2 * (k + r.len()), 0);
-            }
-            k += write_hits(
-                &xs[r.clone()],
-                &slots[r.clone()],
-                &b.rank[r],
-                xi,
-                me,
-                s.r2,
-                &mut buf[k..],
-                &keep,
-            );
-        });
+    for r in b.bins.near_ranges(s.stencil, b.bins.cell_of(i)) {
+        if buf.len() < k + r.len() {
+            buf.resize(2 * (k + r.len()), 0);
+        }
+        let run = Run {
+            coords: [&xs[r.clone()], &ys[r.clone()], &zs[r.clone()]],
+            slots: &slots[r.clone()],
+            values: &b.rank[r],
+        };
+        k += write_hits(run, c, &mut buf[k..], &keep);
+    }
     k - at
 }
 
-/// Whether a candidate at `x` with atom index `j` is a neighbour of atom
-/// `me` at `xi` (the criterion of `verlet`'s module docs).
-#[inline(always)]
-fn is_hit(x: &Vector3<f64>, j: u32, xi: &Vector3<f64>, me: u32, r2: f64) -> bool {
-    ((x - xi).norm_squared() <= r2) & (j != me)
-}
+#[cfg(test)]
+mod tests {
+    use super::super::testutil::{
+        brute_force, lists, pool, random_points, shuffled_tags, with_images, Rng,
+    };
+    use super::super::NeighborList;
+    use super::*;
 
-/// Writes `values` of the neighbours among one run of candidates that
-/// `keep` accepts to the front of `out` (at least as long as the run),
-/// branch-free (the hit rate is ~25% and unpredictable); returns how many.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn write_hits(
-    xs: &[Vector3<f64>],
-    slots: &[u32],
-    values: &[u32],
-    xi: Vector3<f64>,
-    me: u32,
-    r2: f64,
-    out: &mut [u32],
-    keep: &impl Fn(u32) -> bool,
-) -> usize {
-    let mut k = 0;
-    for ((x, &j), &v) in xs.iter().zip(slots).zip(values) {
-        out[k] = v;
-        k += usize::from(is_hit(x, j, &xi, me, r2) & keep(j));
+    /// The O(N^2) reference of `pairs`: every pair within `radius`, in
+    /// tag order, those `pairs` does not keep dropped.
+    fn reference(
+        x: &[Vector3<f64>],
+        tags: &[i64],
+        n_local: usize,
+        radius: f64,
+        pairs: Pairs,
+    ) -> Vec<Vec<u32>> {
+        let class = pairs.classes();
+        let keeps = |i: usize, j: u32| class.is_none_or(|c| pairs.keeps(c[i], c[j as usize]));
+        let rows = brute_force(x, tags, n_local, radius)
+            .into_iter()
+            .enumerate();
+        rows.map(|(i, row)| row.into_iter().filter(|&j| keeps(i, j)).collect())
+            .collect()
     }
-    k
+
+    /// 300 atoms in a periodic unit box with all their images, and a class
+    /// in `0..=classes` for each tag (images share their atom's class).
+    fn periodic_set(seed: u64, classes: u32) -> (Vec<Vector3<f64>>, Vec<i64>, Vec<u32>) {
+        let mut rng = Rng(seed);
+        let l = Vector3::repeat(1.0);
+        let local = random_points(&mut rng, 300, l);
+        let tags = shuffled_tags(&mut rng, 300);
+        let by_tag: Vec<u32> = (0..=300)
+            .map(|_| rng.below(classes as usize + 1) as u32)
+            .collect();
+        let (x, t) = with_images(&local, &tags, l);
+        let class = t.iter().map(|&tag| by_tag[tag as usize]).collect();
+        (x, t, class)
+    }
+
+    #[test]
+    fn lists_without_or_with_only_the_pairs_within_a_class_match_brute_force() {
+        // One class (the fast path: bins of the other atoms) and three
+        // classes (all candidates, dropped by class), at radii from a few
+        // neighbours to several images of one atom (radius 0.7 > L/2).
+        for classes in [1, 3] {
+            let (x, t, class) = periodic_set(20 + classes as u64, classes);
+            assert_eq!(single_class(&class), classes == 1);
+            let mut list = NeighborList::new();
+            for radius in [0.1, 0.3, 0.7] {
+                for pairs in [Pairs::All, Pairs::Except(&class), Pairs::Within(&class)] {
+                    let (cutoff, skin) = (0.8 * radius, 0.2 * radius);
+                    list.build_pairs(&x, &t, 300, cutoff, skin, pairs)
+                        .expect("valid input");
+                    let want = reference(&x, &t, 300, radius, pairs);
+                    assert_eq!(
+                        lists(&list),
+                        want,
+                        "{classes} classes, radius {radius}, {pairs:?}"
+                    );
+                }
+                // Except and Within split the full list.
+                let all = reference(&x, &t, 300, radius, Pairs::All).concat().len();
+                let except = reference(&x, &t, 300, radius, Pairs::Except(&class)).concat();
+                let within = reference(&x, &t, 300, radius, Pairs::Within(&class)).concat();
+                assert_eq!(except.len() + within.len(), all);
+                assert!(!within.is_empty() && !except.is_empty());
+            }
+        }
+    }
+
+    #[test]
+    fn regroup_gives_the_list_of_the_other_classes() {
+        // Built without the pairs of classes `old`, regrouped to `new`: the
+        // list built without those of `new`, or with every pair.
+        let (x, t, old) = periodic_set(31, 1);
+        let (_, _, new) = periodic_set(32, 2);
+        let (cutoff, skin) = (0.25, 0.05);
+        let built = |pairs| {
+            let mut list = NeighborList::new();
+            list.build_pairs(&x, &t, 300, cutoff, skin, pairs)
+                .expect("valid input");
+            list
+        };
+        for (back, out, want) in [
+            (Some(&old[..]), Some(&new[..]), Pairs::Except(&new)),
+            (Some(&old[..]), None, Pairs::All),
+        ] {
+            let mut list = built(Pairs::Except(&old));
+            list.regroup(&x, &t, back, out).expect("valid input");
+            assert_eq!(lists(&list), lists(&built(want)));
+            assert_eq!(list.max_displacement_sq(&x), 0.0, "build positions kept");
+        }
+        let mut list = built(Pairs::All);
+        list.regroup(&x, &t, None, Some(&new)).expect("valid input");
+        assert_eq!(
+            lists(&list),
+            reference(&x, &t, 300, 0.3, Pairs::Except(&new))
+        );
+    }
+
+    #[test]
+    fn tags_wider_than_32_bits_and_threads_change_nothing() {
+        // Tags 2^33 apart take the comparison sort of the tag order; the
+        // lists are those of the same set with small tags, for 1 and 4
+        // threads alike.
+        let (x, t, class) = periodic_set(41, 1);
+        let wide: Vec<i64> = t.iter().map(|&tag| tag << 33).collect();
+        let build = |tags: &[i64], threads| {
+            pool(threads).install(|| {
+                let mut list = NeighborList::new();
+                (list.build_pairs(&x, tags, 300, 0.2, 0.05, Pairs::Except(&class)))
+                    .expect("valid input");
+                (list.offsets().to_vec(), list.neighbors().to_vec())
+            })
+        };
+        let one = build(&t, 1);
+        assert!(one.1.len() > 300, "the test needs non-trivial lists");
+        assert_eq!(build(&wide, 1), one);
+        assert_eq!(build(&t, 4), one);
+        assert_eq!(build(&wide, 4), one);
+    }
 }

@@ -30,7 +30,7 @@ use std::cmp::Ordering;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::bins::{CellBins, Stencil};
+use super::bins::{CellBins, Stencil, PAD};
 use super::pairs::{single_class, Pairs, Ranked, Search};
 use super::NeighborError;
 
@@ -68,7 +68,8 @@ pub struct NeighborList {
     order: Vec<u32>,
     /// Atom index -> position in the tag order (scratch).
     rank: Vec<u32>,
-    /// Bin slot -> position in the tag order, for `bins` and `sub`.
+    /// Bin slot -> position in the tag order, for `bins` and `sub` (with
+    /// the bins' padding, [`CellBins::padded`]).
     slot_rank: Vec<u32>,
     sub_rank: Vec<u32>,
 }
@@ -173,6 +174,7 @@ impl NeighborList {
             r2: radius * radius,
             pairs,
             one_class: pairs.classes().is_some_and(single_class),
+            avx2: crate::simd::avx2(),
         };
         self.offsets.resize(n_local + 1, 0);
         let blocks = gather(&search, &mut self.offsets[1..]);
@@ -242,7 +244,8 @@ impl NeighborList {
             (&self.bins, &mut self.slot_rank),
             (&self.sub, &mut self.sub_rank),
         ] {
-            out.resize(bins.slots().len(), 0);
+            out.clear();
+            out.resize(bins.slots().len() + PAD, 0);
             out.par_iter_mut()
                 .zip(bins.slots().par_iter())
                 .for_each(|(r, &a)| *r = rank[a as usize]);
@@ -439,7 +442,7 @@ fn gather(search: &Search, counts: &mut [u32]) -> Vec<Vec<u32>> {
             let mut k = 0;
             for (a, count) in counts.iter_mut().enumerate() {
                 let hits = search.collect(b * BLOCK + a, &mut buf, k);
-                buf[k..k + hits].sort_unstable();
+                sort_ranks(&mut buf[k..k + hits]);
                 *count = hits as u32;
                 k += hits;
             }
@@ -447,6 +450,28 @@ fn gather(search: &Search, counts: &mut [u32]) -> Vec<Vec<u32>> {
             buf
         })
         .collect()
+}
+
+/// Sorts one atom's tag ranks (distinct). Rows come nearly sorted when the
+/// tags follow a lattice (the stencil visits cells by z, y, then x), so
+/// insertion sort goes first, with a budget of moves proportional to the
+/// row; past it the row is handed to `sort_unstable`.
+fn sort_ranks(ranks: &mut [u32]) {
+    let mut budget = 2 * ranks.len();
+    for i in 1..ranks.len() {
+        let v = ranks[i];
+        let mut j = i;
+        while j > 0 && ranks[j - 1] > v {
+            ranks[j] = ranks[j - 1];
+            j -= 1;
+        }
+        ranks[j] = v;
+        if i - j > budget {
+            ranks.sort_unstable();
+            return;
+        }
+        budget -= i - j;
+    }
 }
 
 /// Writes the blocks of [`gather`] one after the other, ranks mapped back to
