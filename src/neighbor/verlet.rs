@@ -42,10 +42,15 @@ use super::NeighborError;
 /// within noise of 3, which needs more row overhead and cells.
 const DEFAULT_CELLS_PER_RADIUS: f64 = 2.0;
 
-/// Local atoms per parallel task in the count and fill passes. Fixed, so the
-/// work split does not depend on the thread count (the result would not
-/// either, but timings are easier to compare).
+/// Local atoms per parallel task of the search pass. Fixed, so the work
+/// split does not depend on the thread count (the result would not either,
+/// but timings are easier to compare).
 const BLOCK: usize = 256;
+
+/// Blocks searched before their entries are placed in the list: their
+/// buffers (~2 x 4 B per entry of 8,192 atoms) are all the scratch the
+/// entries need besides the list itself.
+const GROUP: usize = 32;
 
 /// A full neighbour list of the local atoms in CSR form.
 ///
@@ -155,7 +160,7 @@ impl NeighborList {
         self.bins.build(positions, bin_size)?;
         match pairs.subset() {
             Some(keep) => self.sub.build_subset(&self.bins, positions, keep),
-            None => self.sub.build_subset(&self.bins, positions, |_| false),
+            None => self.sub.release(),
         }
         self.stencil.rebuild(self.bins.grid(), radius);
         self.rank_by_tag(positions, tags);
@@ -177,14 +182,21 @@ impl NeighborList {
             avx2: crate::simd::avx2(),
         };
         self.offsets.resize(n_local + 1, 0);
-        let blocks = gather(&search, &mut self.offsets[1..]);
+        let mut bufs = vec![Vec::new(); GROUP];
         let mut total = 0u64;
-        for o in &mut self.offsets[1..] {
-            total += u64::from(*o);
-            *o = u32::try_from(total).map_err(|_| NeighborError::TooManyPairs(total))?;
+        for a0 in (0..n_local).step_by(GROUP * BLOCK) {
+            let a1 = (a0 + GROUP * BLOCK).min(n_local);
+            let counts = &mut self.offsets[a0 + 1..a1 + 1];
+            let bufs = &mut bufs[..(a1 - a0).div_ceil(BLOCK)];
+            gather(&search, a0, counts, bufs);
+            for o in counts {
+                total += u64::from(*o);
+                *o = u32::try_from(total).map_err(|_| NeighborError::TooManyPairs(total))?;
+            }
+            let start = self.neighbors.len();
+            self.neighbors.resize(total as usize, 0);
+            place(bufs, &self.order, &mut self.neighbors[start..]);
         }
-        self.neighbors.resize(total as usize, 0);
-        place(blocks, &self.order, &mut self.neighbors);
 
         // The search scratch (bins, tag order: ~44 B per atom) is rebuilt
         // from scratch by every build; freeing it here keeps it from adding
@@ -429,34 +441,38 @@ fn merge(a: &[u32], b: &[u32], order: impl Fn(u32, u32) -> Ordering) -> Vec<u32>
     out
 }
 
-/// The one search pass: for each block of [`BLOCK`] local atoms (in
-/// parallel), the tag ranks of each atom's neighbours, sorted, one atom
-/// after the other, and each atom's count in `counts` (`counts[i]`: atom
-/// `i`).
-fn gather(search: &Search, counts: &mut [u32]) -> Vec<Vec<u32>> {
-    counts
-        .par_chunks_mut(BLOCK)
+/// The search pass over the local atoms `a0..a0 + counts.len()`, in
+/// blocks of [`BLOCK`] atoms in parallel: each block writes the tag ranks
+/// of its atoms' neighbours, sorted, one atom after the other, to its
+/// buffer in `bufs` (reused from group to group), and each atom's count to
+/// `counts`.
+fn gather(search: &Search, a0: usize, counts: &mut [u32], bufs: &mut [Vec<u32>]) {
+    (counts.par_chunks_mut(BLOCK))
+        .zip(bufs.par_iter_mut())
         .enumerate()
-        .map(|(b, counts)| {
-            let mut buf = Vec::new();
+        .for_each(|(b, (counts, buf))| {
             let mut k = 0;
             for (a, count) in counts.iter_mut().enumerate() {
-                let hits = search.collect(b * BLOCK + a, &mut buf, k);
+                let hits = search.collect(a0 + b * BLOCK + a, buf, k);
                 sort_ranks(&mut buf[k..k + hits]);
                 *count = hits as u32;
                 k += hits;
             }
             buf.truncate(k);
-            buf
-        })
-        .collect()
+        });
 }
 
 /// Sorts one atom's tag ranks (distinct). Rows come nearly sorted when the
 /// tags follow a lattice (the stencil visits cells by z, y, then x), so
-/// insertion sort goes first, with a budget of moves proportional to the
-/// row; past it the row is handed to `sort_unstable`.
+/// a row with few descents goes to insertion sort, with a budget of moves
+/// proportional to the row; other rows, and rows past that budget, go to
+/// `sort_unstable`.
 fn sort_ranks(ranks: &mut [u32]) {
+    let descents = ranks.windows(2).filter(|w| w[0] > w[1]).count();
+    if 8 * descents > ranks.len() {
+        ranks.sort_unstable();
+        return;
+    }
     let mut budget = 2 * ranks.len();
     for i in 1..ranks.len() {
         let v = ranks[i];
@@ -474,13 +490,13 @@ fn sort_ranks(ranks: &mut [u32]) {
     }
 }
 
-/// Writes the blocks of [`gather`] one after the other, ranks mapped back to
-/// atom indices through the tag `order`; blocks own disjoint slices of
+/// Writes the buffers of [`gather`] one after the other, ranks mapped back
+/// to atom indices through the tag `order`; they own disjoint slices of
 /// `out`, so they are placed in parallel.
-fn place(blocks: Vec<Vec<u32>>, order: &[u32], out: &mut [u32]) {
+fn place(blocks: &[Vec<u32>], order: &[u32], out: &mut [u32]) {
     let mut slices = Vec::with_capacity(blocks.len());
     let mut rest = out;
-    for ranks in &blocks {
+    for ranks in blocks {
         let (head, tail) = std::mem::take(&mut rest).split_at_mut(ranks.len());
         slices.push(head);
         rest = tail;
