@@ -391,7 +391,7 @@ impl CellBins {
     }
 
     /// The ranges of [`CellBins::for_each_near_range`], in the same order.
-    #[inline]
+    #[inline(always)]
     pub fn near_ranges<'s>(&'s self, stencil: &'s Stencil, cell: usize) -> NearRanges<'s> {
         let at = self.grid.coords_of_index(cell);
         let dims = self.grid.dims();
@@ -439,7 +439,7 @@ pub struct NearRanges<'s> {
 impl Iterator for NearRanges<'_> {
     type Item = Range<usize>;
 
-    #[inline]
+    #[inline(always)]
     fn next(&mut self) -> Option<Range<usize>> {
         let [cx, cy, cz] = self.at;
         let [nx, ny, nz] = self.dims;

@@ -464,15 +464,9 @@ fn gather(search: &Search, a0: usize, counts: &mut [u32], bufs: &mut [Vec<u32>])
 
 /// Sorts one atom's tag ranks (distinct). Rows come nearly sorted when the
 /// tags follow a lattice (the stencil visits cells by z, y, then x), so
-/// a row with few descents goes to insertion sort, with a budget of moves
-/// proportional to the row; other rows, and rows past that budget, go to
-/// `sort_unstable`.
+/// insertion sort goes first, with a budget of moves proportional to the
+/// row; past it the row is handed to `sort_unstable`.
 fn sort_ranks(ranks: &mut [u32]) {
-    let descents = ranks.windows(2).filter(|w| w[0] > w[1]).count();
-    if 8 * descents > ranks.len() {
-        ranks.sort_unstable();
-        return;
-    }
     let mut budget = 2 * ranks.len();
     for i in 1..ranks.len() {
         let v = ranks[i];
