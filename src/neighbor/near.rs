@@ -184,6 +184,19 @@ impl NearList {
         (&self.j[s..e], &self.rsq[s..e])
     }
 
+    /// Every atom's entries: neighbour indices and squared distances
+    /// (atom `i`'s at [`NearList::span`]`(i)`), for loops over several
+    /// atoms at a time.
+    pub fn entries(&self) -> (&[u32], &[f64]) {
+        (&self.j, &self.rsq)
+    }
+
+    /// Where local atom `i`'s entries are in [`NearList::entries`].
+    #[inline]
+    pub fn span(&self, i: usize) -> (usize, usize) {
+        (self.start[i] as usize, self.end[i] as usize)
+    }
+
     /// Forgets the list (the next [`NearList::covers`] is false).
     pub fn invalidate(&mut self) {
         self.built = false;

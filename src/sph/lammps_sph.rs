@@ -22,6 +22,7 @@
 //!   `de_i = sum_j -1/2 (f_ij . (v_i - v_j))` with `v` the velocity
 //!   estimate `vest` of `fix sph`.
 
+use crate::simd::Real;
 use std::f64::consts::PI;
 
 /// `n_d h^d` of the Lucy kernel `W = n_d (1 + 3s)(1 - s)^3`, `s = r/h`
@@ -79,9 +80,9 @@ impl LucyGrad {
 
     /// `(dW/dr)/r` at distance `r < h`.
     #[inline(always)]
-    pub fn at(&self, r: f64) -> f64 {
-        let t = self.h - r;
-        self.a * t * t * self.scale
+    pub fn at<T: Real>(&self, r: T) -> T {
+        let t = T::splat(self.h) - r;
+        T::splat(self.a) * t * t * T::splat(self.scale)
     }
 }
 
@@ -225,14 +226,10 @@ impl Monaghan {
     /// `Pi_ij` from `c_i + c_j`, `vr`, `r^2` and `rho_i + rho_j`; both
     /// branches are evaluated and one selected (no unpredictable jump).
     #[inline(always)]
-    pub fn at(&self, c_sum: f64, vr: f64, rsq: f64, rho_sum: f64) -> f64 {
-        let mu = self.h * vr / (rsq + self.eps);
-        let pi = self.neg_alpha * c_sum * mu / rho_sum;
-        if vr < 0.0 {
-            pi
-        } else {
-            0.0
-        }
+    pub fn at<T: Real>(&self, c_sum: T, vr: T, rsq: T, rho_sum: T) -> T {
+        let mu = T::splat(self.h) * vr / (rsq + T::splat(self.eps));
+        let pi = T::splat(self.neg_alpha) * c_sum * mu / rho_sum;
+        pi.where_negative(vr)
     }
 }
 

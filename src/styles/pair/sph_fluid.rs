@@ -31,11 +31,21 @@
 //! reads no type table. The arithmetic is that of the `crate::sph::
 //! lammps_sph` functions in the same order, so the results are theirs bit
 //! for bit.
+//!
+//! Where the processor has AVX2 ([`crate::simd`]) and every type pair has
+//! the same factors, the Monaghan styles (taitwater, idealgas) take four
+//! atoms at a time, one per vector lane ([`gather_lanes`]); the pair term
+//! is one generic source ([`pressure_term`]) for both loops, so each
+//! atom's sums are the scalar loop's bit for bit (`tests/simd_forms.rs`).
 
 use super::scratch::Scratch;
 use super::sph_table::{parse_numbers, ByTypePair, Table, TypeTable, Uniform};
 use crate::comm::Fields;
+use crate::neighbor::NearList;
 use crate::run::{ArgError, PairContext, RunError, TypeMask};
+#[cfg(target_arch = "x86_64")]
+use crate::simd::F64x4;
+use crate::simd::{self, Real};
 use crate::sph::lammps_sph::{
     ideal_gas_p_over_rho2, ideal_gas_sound_speed, lj_eos, lj_long_range_correction, morris_factor,
     tait_b, tait_p_over_rho2, LucyGrad, Monaghan,
@@ -226,8 +236,8 @@ impl SphFluid {
                     }
                 };
                 *out = Site {
-                    x: a.x[i],
-                    v: a.vest[i],
+                    x: a.x[i].into(),
+                    v: a.vest[i].into(),
                     p,
                     c,
                     rho,
@@ -273,6 +283,8 @@ impl SphFluid {
             none: PairFactors::NONE,
         };
         match (self.law, self.uniform) {
+            #[cfg(target_arch = "x86_64")]
+            (Law::Tait | Law::IdealGas, Some(u)) if simd::avx2() => gather_lanes(ctx, sites, &u),
             (Law::Tait | Law::IdealGas, Some(u)) => gather_all::<MONAGHAN>(ctx, sites, &Uniform(u)),
             (Law::Tait | Law::IdealGas, None) => gather_all::<MONAGHAN>(ctx, sites, &table),
             (Law::TaitMorris, Some(u)) => gather_all::<MORRIS>(ctx, sites, &Uniform(u)),
@@ -309,11 +321,13 @@ const CHUNK: usize = 256;
 
 /// What the neighbour loop reads of an atom, in one record (one bounds
 /// check and one or two cache lines per neighbour instead of seven arrays).
+/// `repr(C)`: the lane loop reads the numbers as rows ([`SiteOf::lanes`]).
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
 struct Site {
-    x: Vector3<f64>,
+    x: [f64; 3],
     /// The velocity estimate `vest`.
-    v: Vector3<f64>,
+    v: [f64; 3],
     /// `p/rho^2` (heat conduction: the energy `e`).
     p: f64,
     /// Sound speed.
@@ -358,6 +372,110 @@ impl PairFactors {
     }
 }
 
+/// What the pressure terms read of an atom ([`Site`] without the type),
+/// for one atom (`f64`) or one per lane ([`F64x4`]).
+struct SiteOf<T> {
+    x: [T; 3],
+    v: [T; 3],
+    p: T,
+    c: T,
+    rho: T,
+    m: T,
+}
+
+impl SiteOf<f64> {
+    #[inline(always)]
+    fn of(s: &Site) -> Self {
+        SiteOf {
+            x: s.x,
+            v: s.v,
+            p: s.p,
+            c: s.c,
+            rho: s.rho,
+            m: s.m,
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl SiteOf<F64x4> {
+    /// Lane `l` holds `s[l]`: the records' first eight numbers (`x`, `v`,
+    /// `p`, `c`) read as two rows of four per record and transposed, then
+    /// `rho` and `m` as a row of two.
+    #[inline(always)]
+    fn lanes(s: [&Site; 4]) -> Self {
+        const _: () = assert!(
+            std::mem::offset_of!(Site, v) == 24
+                && std::mem::offset_of!(Site, p) == 48
+                && std::mem::offset_of!(Site, c) == 56
+                && std::mem::offset_of!(Site, rho) == 64
+                && std::mem::offset_of!(Site, m) == 72
+        );
+        let at = |k: usize| s.map(|s| (s as *const Site).cast::<f64>().wrapping_add(k));
+        // SAFETY: `Site` is `repr(C)` with ten `f64` from its start (checked
+        // above): each record has four at 0 and 4 and two at 8.
+        let ([x0, x1, x2, v0], [v1, v2, p, c], [rho, m]) = unsafe {
+            (
+                F64x4::transpose(at(0).map(|q| F64x4::load(q))),
+                F64x4::transpose(at(4).map(|q| F64x4::load(q))),
+                F64x4::transpose_pairs(at(8)),
+            )
+        };
+        SiteOf {
+            x: [x0, x1, x2],
+            v: [v0, v1, v2],
+            p,
+            c,
+            rho,
+            m,
+        }
+    }
+}
+
+/// The pair quantities of the pressure styles (module docs): `dx`, `dv`,
+/// `vr`, `F` and the force factor `fpair` (without Morris's viscous part).
+struct PressureTerm<T> {
+    d: [T; 3],
+    dv: [T; 3],
+    vr: T,
+    wfd: T,
+    fpair: T,
+}
+
+/// [`PressureTerm`] of atoms `si`, `sj` at squared distance `rsq` within
+/// the cutoff of `c`; one source for the scalar and the lane loops, so
+/// that both compute the same operations in the same order.
+#[inline(always)]
+fn pressure_term<T: Real, const KIND: u8>(
+    si: &SiteOf<T>,
+    sj: &SiteOf<T>,
+    rsq: T,
+    c: &PairFactors,
+) -> PressureTerm<T> {
+    let wfd = c.grad.at(rsq.sqrt());
+    let d = [si.x[0] - sj.x[0], si.x[1] - sj.x[1], si.x[2] - sj.x[2]];
+    let dv = [si.v[0] - sj.v[0], si.v[1] - sj.v[1], si.v[2] - sj.v[2]];
+    let vr = d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2];
+    let visc = if KIND == MORRIS {
+        T::splat(0.0)
+    } else {
+        c.visc.at(si.c + sj.c, vr, rsq, si.rho + sj.rho)
+    };
+    let (pi, pj) = if KIND == LJ {
+        (si.p + T::splat(c.lrc), sj.p + T::splat(c.lrc))
+    } else {
+        (si.p, sj.p)
+    };
+    let fpair = -si.m * sj.m * (pi + pj + visc) * wfd;
+    PressureTerm {
+        d,
+        dv,
+        vr,
+        wfd,
+        fpair,
+    }
+}
+
 /// The kinds of loop ([`Law`] by what the pair terms need).
 const MONAGHAN: u8 = 0;
 const MORRIS: u8 = 1;
@@ -379,6 +497,7 @@ fn sums<const KIND: u8, F: ByTypePair<PairFactors>>(
     let mut force = Vector3::zeros();
     let (mut drho, mut de) = (0.0, 0.0);
     let (mi, rho_i) = (si.m, si.rho);
+    let si_of = SiteOf::of(si);
     for (&j, &rsq) in js.iter().zip(rsqs) {
         let sj = &sites[j as usize];
         let c = f.of(si.kind, sj.kind);
@@ -386,36 +505,24 @@ fn sums<const KIND: u8, F: ByTypePair<PairFactors>>(
         if rsq >= c.hsq {
             continue;
         }
-        let wfd = c.grad.at(rsq.sqrt());
         let (mj, rho_j) = (sj.m, sj.rho);
         if KIND == HEAT {
+            let wfd = c.grad.at(rsq.sqrt());
             let mut dd = 2.0 * mi * mj / (mi + mj);
             dd *= (rho_i + rho_j) / (rho_i * rho_j);
             de += dd * c.k * (si.p - sj.p) * wfd;
             continue;
         }
-        let d = si.x - sj.x;
-        let dv = si.v - sj.v;
-        let vr = d.x * dv.x + d.y * dv.y + d.z * dv.z;
-        let visc = if KIND == MORRIS {
-            0.0
-        } else {
-            c.visc.at(si.c + sj.c, vr, rsq, rho_i + rho_j)
-        };
-        let (pi, pj) = if KIND == LJ {
-            (si.p + c.lrc, sj.p + c.lrc)
-        } else {
-            (si.p, sj.p)
-        };
-        let fpair = -mi * mj * (pi + pj + visc) * wfd;
-        force += d * fpair;
-        drho += mj * vr * wfd;
+        let t = pressure_term::<f64, KIND>(&si_of, &SiteOf::of(sj), rsq, c);
+        force += Vector3::from(t.d) * t.fpair;
+        drho += mj * t.vr * t.wfd;
         if KIND == MORRIS {
-            let fv = morris_factor(c.k, mi, mj, rho_i, rho_j, wfd);
+            let dv = Vector3::from(t.dv);
+            let fv = morris_factor(c.k, mi, mj, rho_i, rho_j, t.wfd);
             force += dv * fv;
-            de += -0.5 * (fpair * vr + fv * dv.norm_squared());
+            de += -0.5 * (t.fpair * t.vr + fv * dv.norm_squared());
         } else {
-            de += -0.5 * fpair * vr;
+            de += -0.5 * t.fpair * t.vr;
         }
     }
     (force, drho, de)
@@ -443,6 +550,108 @@ fn gather_all<const KIND: u8>(
             *drho += dr;
             *de += dd;
         });
+}
+
+/// [`gather_all`] for [`MONAGHAN`] with one set of factors `c` for every
+/// type pair, four local atoms at a time ([`monaghan_lanes`]). Within
+/// each block of [`CHUNK`] atoms, the atoms with neighbours go to the
+/// lanes by decreasing row length, so that the four rows of a group have
+/// about the same length (wall atoms beside fluid ones have far fewer):
+/// each atom's sums do not depend on its group.
+#[cfg(target_arch = "x86_64")]
+fn gather_lanes(ctx: &mut PairContext, sites: &[Site], c: &PairFactors) {
+    let near = ctx.near;
+    let a = &mut *ctx.atoms;
+    let n = a.nlocal;
+    a.f[..n]
+        .par_chunks_mut(CHUNK)
+        .zip(a.drho[..n].par_chunks_mut(CHUNK))
+        .zip(a.desph[..n].par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(b, ((f, drho), de))| {
+            let base = b * CHUNK;
+            let mut order = [(0usize, 0usize); CHUNK];
+            let mut busy = 0;
+            for a in 0..f.len() {
+                let (s, e) = near.span(base + a);
+                if e > s {
+                    order[busy] = (e - s, a);
+                    busy += 1;
+                }
+            }
+            order[..busy].sort_unstable_by(|p, q| q.0.cmp(&p.0).then(p.1.cmp(&q.1)));
+            for group in order[..busy].chunks(4) {
+                let last = group.len() - 1;
+                let own: [usize; 4] = std::array::from_fn(|l| base + group[l.min(last)].1);
+                // SAFETY: only called where `crate::simd::avx2()` found AVX2.
+                let sums = unsafe { monaghan_lanes(near, sites, c, own, group.len()) };
+                for (&(_, a), (df, dr, dd)) in group.iter().zip(sums) {
+                    f[a] += df;
+                    drho[a] += dr;
+                    de[a] += dd;
+                }
+            }
+        });
+}
+
+/// The sums of [`sums`] for [`MONAGHAN`] of the local atoms `own[..n]`
+/// (`n` from 1 to 4), one per lane: each lane sums its own neighbours in
+/// list order with [`pressure_term`], a lane whose row has ended (or whose
+/// neighbour is beyond the cutoff) keeping its sums, so each atom's sums
+/// are bit for bit those of [`sums`]. Lanes from `n` on compute nothing.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn monaghan_lanes(
+    near: &NearList,
+    sites: &[Site],
+    c: &PairFactors,
+    own: [usize; 4],
+    n: usize,
+) -> [(Vector3<f64>, f64, f64); 4] {
+    let (js, rsqs) = near.entries();
+    let (mut start, mut len) = ([0usize; 4], [0usize; 4]);
+    for l in 0..n {
+        let (s, e) = near.span(own[l]);
+        (start[l], len[l]) = (s, e - s);
+    }
+    let rows = len.into_iter().max().unwrap_or(0);
+    // The first `full` entries of all four rows exist (the groups come in
+    // decreasing row length): read without a test per lane.
+    let full = len.into_iter().min().unwrap_or(0);
+    let row = |l: usize| (&js[start[l]..][..full], &rsqs[start[l]..][..full]);
+    let [(j0, r0), (j1, r1), (j2, r2), (j3, r3)] = [row(0), row(1), row(2), row(3)];
+    let si = SiteOf::lanes(own.map(|i| &sites[i]));
+    let hsq = F64x4::splat(c.hsq);
+    let zero = F64x4::splat(0.0);
+    let (mut force, mut drho, mut de) = ([zero; 3], zero, zero);
+    for k in 0..rows {
+        // A lane past its row reads its own atom at an infinite distance:
+        // beyond every cutoff.
+        let (mut j, mut r) = (own, [f64::INFINITY; 4]);
+        if k < full {
+            j = [j0[k], j1[k], j2[k], j3[k]].map(|j| j as usize);
+            r = [r0[k], r1[k], r2[k], r3[k]];
+        } else {
+            for l in 0..4 {
+                if k < len[l] {
+                    j[l] = js[start[l] + k] as usize;
+                    r[l] = rsqs[start[l] + k];
+                }
+            }
+        }
+        let rsq = F64x4::new(r[0], r[1], r[2], r[3]);
+        let keep = rsq.not_ge(hsq);
+        let sj = SiteOf::lanes([&sites[j[0]], &sites[j[1]], &sites[j[2]], &sites[j[3]]]);
+        let t = pressure_term::<F64x4, MONAGHAN>(&si, &sj, rsq, c);
+        for (f, d) in force.iter_mut().zip(t.d) {
+            *f = f.select(keep, *f + d * t.fpair);
+        }
+        drho = drho.select(keep, drho + sj.m * t.vr * t.wfd);
+        de = de.select(keep, de + F64x4::splat(-0.5) * t.fpair * t.vr);
+    }
+    let [fx, fy, fz] = force.map(F64x4::to_array);
+    let (drho, de) = (drho.to_array(), de.to_array());
+    std::array::from_fn(|l| (Vector3::new(fx[l], fy[l], fz[l]), drho[l], de[l]))
 }
 
 /// Defines a fluid style: the type `$t` wrapping an [`SphFluid`] of law
