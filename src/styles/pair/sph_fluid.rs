@@ -34,8 +34,8 @@
 //!
 //! Where the processor has AVX2 ([`crate::simd`]) and every type pair has
 //! the same factors, the Monaghan styles (taitwater, idealgas) take four
-//! atoms at a time, one per vector lane ([`gather_lanes`]); the pair term
-//! is one generic source ([`pressure_term`]) for both loops, so each
+//! atoms at a time, one per vector lane (`gather_lanes`); the pair term
+//! is one generic source (`pressure_term`) for both loops, so each
 //! atom's sums are the scalar loop's bit for bit (`tests/simd_forms.rs`).
 
 use super::scratch::Scratch;
