@@ -44,11 +44,11 @@ fn vector_and_scalar_loops_end_in_the_same_bits() {
         eprintln!("simd_forms: this processor has no AVX2; only the scalar forms ran");
     }
     for script in [
+        "shear_flow_2d.in",
+        "lj_fluid_3d.in",
         "water_collapse_3d.in",
         "dam_break_2d.in",
-        "shear_flow_2d.in",
         "shock_tube.in",
-        "lj_fluid_3d.in",
         "heat_conduction_3d.in",
     ] {
         let scalar = end_state(script, false);

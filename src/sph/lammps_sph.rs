@@ -272,8 +272,8 @@ pub fn lj_long_range_correction(h: f64) -> f64 {
 /// The factor `2 nu m_i m_j F / (rho_i rho_j)` of the Morris viscous force
 /// `factor (v_i - v_j)` (`F = (dW/dr)/r`).
 #[inline]
-pub fn morris_factor(nu: f64, mi: f64, mj: f64, rho_i: f64, rho_j: f64, wfd: f64) -> f64 {
-    2.0 * nu / (rho_i * rho_j) * (mi * mj * wfd)
+pub fn morris_factor<T: Real>(nu: f64, mi: T, mj: T, rho_i: T, rho_j: T, wfd: T) -> T {
+    T::splat(2.0 * nu) / (rho_i * rho_j) * (mi * mj * wfd)
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@
 //! for bit.
 //!
 //! Where the processor has AVX2 ([`crate::simd`]) and every type pair has
-//! the same factors, the Monaghan styles (taitwater, idealgas) take four
+//! the same factors, the pressure styles (all but heat conduction) take four
 //! atoms at a time, one per vector lane (`gather_lanes`); the pair term
 //! is one generic source (`pressure_term`) for both loops, so each
 //! atom's sums are the scalar loop's bit for bit (`tests/simd_forms.rs`).
@@ -282,9 +282,16 @@ impl SphFluid {
             stride: self.stride,
             none: PairFactors::NONE,
         };
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(u), true) = (self.uniform, simd::avx2()) {
+            match self.law {
+                Law::Tait | Law::IdealGas => return Ok(gather_lanes::<MONAGHAN>(ctx, sites, &u)),
+                Law::TaitMorris => return Ok(gather_lanes::<MORRIS>(ctx, sites, &u)),
+                Law::Lj => return Ok(gather_lanes::<LJ>(ctx, sites, &u)),
+                Law::HeatConduction => {}
+            }
+        }
         match (self.law, self.uniform) {
-            #[cfg(target_arch = "x86_64")]
-            (Law::Tait | Law::IdealGas, Some(u)) if simd::avx2() => gather_lanes(ctx, sites, &u),
             (Law::Tait | Law::IdealGas, Some(u)) => gather_all::<MONAGHAN>(ctx, sites, &Uniform(u)),
             (Law::Tait | Law::IdealGas, None) => gather_all::<MONAGHAN>(ctx, sites, &table),
             (Law::TaitMorris, Some(u)) => gather_all::<MORRIS>(ctx, sites, &Uniform(u)),
@@ -442,6 +449,15 @@ struct PressureTerm<T> {
     fpair: T,
 }
 
+impl<T: Real> PressureTerm<T> {
+    /// `|dv|^2`.
+    #[inline(always)]
+    fn dv_sq(&self) -> T {
+        let dv = self.dv;
+        dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]
+    }
+}
+
 /// [`PressureTerm`] of atoms `si`, `sj` at squared distance `rsq` within
 /// the cutoff of `c`; one source for the scalar and the lane loops, so
 /// that both compute the same operations in the same order.
@@ -517,10 +533,9 @@ fn sums<const KIND: u8, F: ByTypePair<PairFactors>>(
         force += Vector3::from(t.d) * t.fpair;
         drho += mj * t.vr * t.wfd;
         if KIND == MORRIS {
-            let dv = Vector3::from(t.dv);
             let fv = morris_factor(c.k, mi, mj, rho_i, rho_j, t.wfd);
-            force += dv * fv;
-            de += -0.5 * (t.fpair * t.vr + fv * dv.norm_squared());
+            force += Vector3::from(t.dv) * fv;
+            de += -0.5 * (t.fpair * t.vr + fv * t.dv_sq());
         } else {
             de += -0.5 * t.fpair * t.vr;
         }
@@ -552,14 +567,15 @@ fn gather_all<const KIND: u8>(
         });
 }
 
-/// [`gather_all`] for [`MONAGHAN`] with one set of factors `c` for every
-/// type pair, four local atoms at a time ([`monaghan_lanes`]). Within
+/// [`gather_all`] for the pressure kinds ([`MONAGHAN`], [`MORRIS`],
+/// [`LJ`]) with one set of factors `c` for every type pair, four local
+/// atoms at a time ([`pressure_lanes`]). Within
 /// each block of [`CHUNK`] atoms, the atoms with neighbours go to the
 /// lanes by decreasing row length, so that the four rows of a group have
 /// about the same length (wall atoms beside fluid ones have far fewer):
 /// each atom's sums do not depend on its group.
 #[cfg(target_arch = "x86_64")]
-fn gather_lanes(ctx: &mut PairContext, sites: &[Site], c: &PairFactors) {
+fn gather_lanes<const KIND: u8>(ctx: &mut PairContext, sites: &[Site], c: &PairFactors) {
     let near = ctx.near;
     let a = &mut *ctx.atoms;
     let n = a.nlocal;
@@ -584,7 +600,7 @@ fn gather_lanes(ctx: &mut PairContext, sites: &[Site], c: &PairFactors) {
                 let last = group.len() - 1;
                 let own: [usize; 4] = std::array::from_fn(|l| base + group[l.min(last)].1);
                 // SAFETY: only called where `crate::simd::avx2()` found AVX2.
-                let sums = unsafe { monaghan_lanes(near, sites, c, own, group.len()) };
+                let sums = unsafe { pressure_lanes::<KIND>(near, sites, c, own, group.len()) };
                 for (&(_, a), (df, dr, dd)) in group.iter().zip(sums) {
                     f[a] += df;
                     drho[a] += dr;
@@ -594,14 +610,14 @@ fn gather_lanes(ctx: &mut PairContext, sites: &[Site], c: &PairFactors) {
         });
 }
 
-/// The sums of [`sums`] for [`MONAGHAN`] of the local atoms `own[..n]`
+/// The sums of [`sums`] for a pressure kind of the local atoms `own[..n]`
 /// (`n` from 1 to 4), one per lane: each lane sums its own neighbours in
 /// list order with [`pressure_term`], a lane whose row has ended (or whose
 /// neighbour is beyond the cutoff) keeping its sums, so each atom's sums
 /// are bit for bit those of [`sums`]. Lanes from `n` on compute nothing.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn monaghan_lanes(
+fn pressure_lanes<const KIND: u8>(
     near: &NearList,
     sites: &[Site],
     c: &PairFactors,
@@ -642,12 +658,21 @@ fn monaghan_lanes(
         let rsq = F64x4::new(r[0], r[1], r[2], r[3]);
         let keep = rsq.not_ge(hsq);
         let sj = SiteOf::lanes([&sites[j[0]], &sites[j[1]], &sites[j[2]], &sites[j[3]]]);
-        let t = pressure_term::<F64x4, MONAGHAN>(&si, &sj, rsq, c);
-        for (f, d) in force.iter_mut().zip(t.d) {
-            *f = f.select(keep, *f + d * t.fpair);
-        }
+        let t = pressure_term::<F64x4, KIND>(&si, &sj, rsq, c);
         drho = drho.select(keep, drho + sj.m * t.vr * t.wfd);
-        de = de.select(keep, de + F64x4::splat(-0.5) * t.fpair * t.vr);
+        if KIND == MORRIS {
+            let fv = morris_factor(c.k, si.m, sj.m, si.rho, sj.rho, t.wfd);
+            for ((f, d), dv) in force.iter_mut().zip(t.d).zip(t.dv) {
+                *f = f.select(keep, *f + d * t.fpair + dv * fv);
+            }
+            let work = t.fpair * t.vr + fv * t.dv_sq();
+            de = de.select(keep, de + F64x4::splat(-0.5) * work);
+        } else {
+            for (f, d) in force.iter_mut().zip(t.d) {
+                *f = f.select(keep, *f + d * t.fpair);
+            }
+            de = de.select(keep, de + F64x4::splat(-0.5) * t.fpair * t.vr);
+        }
     }
     let [fx, fy, fz] = force.map(F64x4::to_array);
     let (drho, de) = (drho.to_array(), de.to_array());
