@@ -284,11 +284,15 @@ impl SphFluid {
         };
         #[cfg(target_arch = "x86_64")]
         if let (Some(u), true) = (self.uniform, simd::avx2()) {
-            match self.law {
-                Law::Tait | Law::IdealGas => return Ok(gather_lanes::<MONAGHAN>(ctx, sites, &u)),
-                Law::TaitMorris => return Ok(gather_lanes::<MORRIS>(ctx, sites, &u)),
-                Law::Lj => return Ok(gather_lanes::<LJ>(ctx, sites, &u)),
-                Law::HeatConduction => {}
+            let lanes: Option<fn(&mut PairContext, &[Site], &PairFactors)> = match self.law {
+                Law::Tait | Law::IdealGas => Some(gather_lanes::<MONAGHAN>),
+                Law::TaitMorris => Some(gather_lanes::<MORRIS>),
+                Law::Lj => Some(gather_lanes::<LJ>),
+                Law::HeatConduction => None,
+            };
+            if let Some(lanes) = lanes {
+                lanes(ctx, sites, &u);
+                return Ok(());
             }
         }
         match (self.law, self.uniform) {
