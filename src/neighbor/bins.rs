@@ -540,8 +540,8 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s), "every atom is in exactly one cell");
         for (s, &a) in bins.slots().iter().enumerate() {
-            for d in 0..3 {
-                assert_eq!(bins.sorted_coords()[d][s], x[a as usize][d]);
+            for (coords, &c) in bins.sorted_coords().iter().zip(x[a as usize].iter()) {
+                assert_eq!(coords[s], c);
             }
         }
         assert_eq!(bins.cell_starts().last().copied(), Some(2000));

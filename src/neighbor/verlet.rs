@@ -182,6 +182,7 @@ impl NeighborList {
             avx2: crate::simd::avx2(),
         };
         self.offsets.resize(n_local + 1, 0);
+        let capacity = self.neighbors.capacity();
         let mut bufs = vec![Vec::new(); GROUP];
         let mut total = 0u64;
         for a0 in (0..n_local).step_by(GROUP * BLOCK) {
@@ -196,6 +197,10 @@ impl NeighborList {
             let start = self.neighbors.len();
             self.neighbors.resize(total as usize, 0);
             place(bufs, &self.order, &mut self.neighbors[start..]);
+        }
+        if self.neighbors.capacity() > capacity {
+            // Grown group by group (doubling): hold what the list needs.
+            self.neighbors.shrink_to_fit();
         }
 
         // The search scratch (bins, tag order: ~44 B per atom) is rebuilt
