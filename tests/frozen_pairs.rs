@@ -3,7 +3,8 @@
 //! state only by the round-off of the reordered density sums of the walls
 //! (sph/rhosum adds the left-out terms after the others), the state stays
 //! bitwise the same for 1 and 2 threads, and the pairs are kept whenever
-//! something reads forces or a pair style needs them.
+//! something reads forces or a pair style needs them (also by a `run ...
+//! pre no` after a run that left them out).
 
 mod lammps_support;
 
@@ -252,4 +253,29 @@ fn with_frozen_pairs_left_out_the_state_is_bitwise_the_same_for_1_and_2_threads(
     };
     assert_eq!(run("1"), run("2"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_pre_no_that_keeps_the_frozen_pairs_gets_them_back() {
+    // 20 steps leaving the pairs out, then a variable reading forces and
+    // one step with `pre no`: the Verlet list of the first run's build is
+    // refitted with the wall-wall pairs, so the walls' forces are those of
+    // a run that kept the pairs from the start (up to the round-off of the
+    // reordered density sums), not short of the wall-wall terms.
+    let vars = [("nsteps", "20"), ("thermoevery", "10")];
+    let late = "variable late equal fx[1]\nrun 1 pre no\n";
+    let (mut on, _) = run(WATER, &vars, "");
+    assert!(on.engine.frozen().is_on());
+    on.run_file(SourceFile::new("late.in", late)).unwrap();
+    assert!(!on.engine.frozen().is_on(), "the variable reads forces");
+    let (mut off, _) = run(WATER, &vars, "neigh_modify frozen no");
+    off.run_file(SourceFile::new("late.in", late)).unwrap();
+    let (a, b) = (state(&on), state(&off));
+    let df_walls = deviation(&a, &b, &[2], |r| r.5);
+    let dx = deviation(&a, &b, &[1, 2], |r| r.1);
+    eprintln!("f(walls) {df_walls:.2e} x {dx:.2e}");
+    // Measured: f(walls) 4.3e-16, x 5.1e-17 (round-off); with the refit
+    // left out the walls' forces lack the wall-wall terms: f(walls) 1.9.
+    assert!(df_walls < 1e-11, "wall forces differ by {df_walls:e}");
+    assert!(dx < 1e-12, "positions differ by {dx:e}");
 }
