@@ -21,9 +21,10 @@
 //! keys), then one pass over blocks of local atoms in parallel: each atom's
 //! neighbours are written as tag ranks to its block's buffer and sorted as
 //! plain integers; a prefix sum of the counts places the blocks, whose
-//! ranks are mapped back to indices. Every entry is a function of the
-//! inputs alone, so the result is the same for any number of rayon
-//! threads. The list's buffers are kept and reused by the next build.
+//! ranks are mapped back to indices, group of blocks after group (the
+//! buffers serve the next group). Every entry is a function of the inputs
+//! alone, so the result is the same for any number of rayon threads. The
+//! list's buffers are kept and reused by the next build.
 
 use std::cmp::Ordering;
 
@@ -192,7 +193,12 @@ impl NeighborList {
             gather(&search, a0, counts, bufs);
             for o in counts {
                 total += u64::from(*o);
-                *o = u32::try_from(total).map_err(|_| NeighborError::TooManyPairs(total))?;
+                *o = total as u32;
+            }
+            if total > u64::from(u32::MAX) {
+                self.offsets.clear();
+                self.neighbors.clear();
+                return Err(NeighborError::TooManyPairs(total));
             }
             let start = self.neighbors.len();
             self.neighbors.resize(total as usize, 0);
