@@ -31,6 +31,9 @@ use rayon::prelude::*;
 
 use super::NeighborList;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// Local atoms per block (and per parallel task).
 pub const BLOCK: usize = 256;
 
@@ -96,7 +99,14 @@ impl NearList {
     /// Picks from `list` the neighbours closer than `cutoff` at positions
     /// `x` (local then halo, the indexing of `list`).
     pub fn build(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64) {
-        self.fill::<true>(list, x, cutoff, None);
+        self.build_with(list, x, cutoff, crate::simd::avx2());
+    }
+
+    /// [`NearList::build`], in the AVX2 form of the pick when `simd`, which
+    /// only a processor with AVX2 may ask ([`crate::simd::avx2`]); the same
+    /// list either way.
+    fn build_with(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64, simd: bool) {
+        self.fill::<true>(list, x, cutoff, None, simd);
         self.cutoff = cutoff;
         self.built = true;
     }
@@ -105,18 +115,20 @@ impl NearList {
     /// distances: candidates for [`NearList::build`] (and no near list
     /// itself: [`NearList::covers`] is false).
     pub fn build_without(&mut self, list: &impl Candidates, exclude: Exclude) {
-        self.fill::<false>(list, &[], f64::INFINITY, Some(exclude));
+        self.fill::<false>(list, &[], f64::INFINITY, Some(exclude), false);
         self.built = false;
     }
 
     /// The entries of `list` kept (within `cutoff` of `x`, with their
-    /// squared distances, when `RSQ`), without the pairs of `exclude`.
+    /// squared distances, when `RSQ`), without the pairs of `exclude`;
+    /// `simd`: [`NearList::build_with`].
     fn fill<const RSQ: bool>(
         &mut self,
         list: &impl Candidates,
         x: &[Vector3<f64>],
         cutoff: f64,
         exclude: Option<Exclude>,
+        simd: bool,
     ) {
         let offsets = list.layout();
         let n = offsets.len().saturating_sub(1);
@@ -156,6 +168,7 @@ impl NearList {
                     *s = base + k as u32;
                     let class = exclude.map(|ex| (ex.class, ex.class[i]));
                     k += match class.filter(|&(_, ci)| ci != 0) {
+                        None if RSQ && simd => pick_within(js, x, xi, cut2, jb, rb),
                         None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
                         Some((class, ci)) => {
                             pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci)
@@ -188,6 +201,25 @@ impl NearList {
     pub fn invalidate(&mut self) {
         self.built = false;
     }
+}
+
+/// [`pick`] with the cutoff test only, in its AVX2 form (the same
+/// entries, bit for bit); for a caller that found AVX2
+/// ([`crate::simd::avx2`]).
+#[inline(always)]
+fn pick_within(
+    js: &[u32],
+    x: &[Vector3<f64>],
+    xi: Vector3<f64>,
+    cut2: f64,
+    jb: &mut [u32],
+    rb: &mut [f64],
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: the processor has AVX2 (the caller's `crate::simd::avx2`).
+    return unsafe { avx2::pick_within(js, x, xi, cut2, jb, rb) };
+    #[cfg(not(target_arch = "x86_64"))]
+    pick::<true>(js, x, xi, cut2, jb, rb, |_| true)
 }
 
 /// Writes the entries of `js` for which `keep(j)` holds (and, when `RSQ`,
@@ -255,6 +287,47 @@ mod tests {
             assert_eq!(j, &want[..], "atom {i}");
             assert!(rsq.iter().all(|&r| r == 0.25));
             assert_eq!(j.len(), if i == 0 || i == 599 { 1 } else { 2 });
+        }
+    }
+
+    #[test]
+    fn the_avx2_pick_keeps_the_entries_of_the_scalar_pick_bit_for_bit() {
+        // 3000 random atoms in a 12^3 box, and 200 at distances exactly
+        // 1.0 from atom 0 or its image of a shifted copy (the strict test
+        // at the cutoff); cutoff 1.0, skin 0.3: about half the candidates
+        // are kept.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            use super::super::testutil::{random_points, Rng};
+            let mut rng = Rng(7);
+            let mut x = random_points(&mut rng, 3000, Vector3::new(12.0, 12.0, 12.0));
+            for k in 0..200 {
+                let a = x[k] + Vector3::new(1.0, 0.0, 0.0);
+                x.push(if k % 2 == 0 { a } else { x[k] + Vector3::new(0.6, 0.8, 0.0) });
+            }
+            let n = x.len();
+            let tags: Vec<i64> = (1..=n as i64).collect();
+            let mut list = NeighborList::new();
+            list.build(&x, &tags, n, 1.0, 0.3).unwrap();
+            let (mut scalar, mut simd) = (NearList::new(), NearList::new());
+            scalar.build_with(&list, &x, 1.0, false);
+            simd.build_with(&list, &x, 1.0, true);
+            let (mut kept, mut at_cut) = (0, 0);
+            for i in 0..n {
+                let ((js, rs), (jv, rv)) = (scalar.iter(i), simd.iter(i));
+                assert_eq!(js, jv, "atom {i}");
+                let bits = |r: &[f64]| r.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(rs), bits(rv), "atom {i}");
+                kept += js.len();
+                at_cut += list
+                    .iter(i)
+                    .iter()
+                    .filter(|&&j| (x[i] - x[j as usize]).norm_squared() == 1.0)
+                    .count();
+            }
+            let candidates = list.offsets()[n] as usize;
+            assert!(kept > candidates / 3 && kept < candidates, "{kept} of {candidates}");
+            assert!(at_cut > 0, "some candidates right at the cutoff");
         }
     }
 
