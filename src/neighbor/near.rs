@@ -154,29 +154,23 @@ impl NearList {
             (j_rest, r_rest, s_rest, e_rest) = (jr, rr, sr, er);
             blocks.push((lo, jb, rb, sb, eb));
         }
-        blocks
-            .into_par_iter()
-            .for_each(move |(lo, jb, rb, sb, eb)| {
-                let base = offsets[lo];
-                let mut k = 0usize;
-                for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
-                    let i = lo + a;
-                    let js = list.row(i);
-                    let xi = if RSQ { x[i] } else { Vector3::zeros() };
-                    let jb = &mut jb[k..];
-                    let rb = if RSQ { &mut rb[k..] } else { &mut [][..] };
-                    *s = base + k as u32;
-                    let class = exclude.map(|ex| (ex.class, ex.class[i]));
-                    k += match class.filter(|&(_, ci)| ci != 0) {
-                        None if RSQ && simd => pick_within(js, x, xi, cut2, jb, rb),
-                        None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
-                        Some((class, ci)) => {
-                            pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci)
-                        }
-                    };
-                    *e = base + k as u32;
+        blocks.into_par_iter().for_each(move |block| {
+            let base = offsets[block.0];
+            if RSQ && simd {
+                // SAFETY: `simd` only where the processor has AVX2
+                // (`NearList::build_with`).
+                #[cfg(target_arch = "x86_64")]
+                return unsafe { avx2::fill_block(list, block, base, x, cut2) };
+            }
+            fill_block::<RSQ>(list, block, base, |i, js, jb, rb| {
+                let xi = if RSQ { x[i] } else { Vector3::zeros() };
+                let class = exclude.map(|ex| (ex.class, ex.class[i]));
+                match class.filter(|&(_, ci)| ci != 0) {
+                    None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
+                    Some((class, ci)) => pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci),
                 }
             });
+        });
     }
 
     /// Whether the list has been built with a cutoff of at least `cutoff`.
@@ -203,23 +197,34 @@ impl NearList {
     }
 }
 
-/// [`pick`] with the cutoff test only, in its AVX2 form (the same
-/// entries, bit for bit); for a caller that found AVX2
-/// ([`crate::simd::avx2`]).
+/// A block's first atom and its parts of the entries (`j`, `rsq`) and of
+/// the bounds (`start`, `end`).
+type Block<'a> = (
+    usize,
+    &'a mut [u32],
+    &'a mut [f64],
+    &'a mut [u32],
+    &'a mut [u32],
+);
+
+/// Fills the rows of `block` (segment start `base`) from `list`: row `i`
+/// keeps `pick(i, row, j, rsq)` entries, written to the front of `j` and
+/// (when `RSQ`) `rsq`, the rest of the block's segment.
 #[inline(always)]
-fn pick_within(
-    js: &[u32],
-    x: &[Vector3<f64>],
-    xi: Vector3<f64>,
-    cut2: f64,
-    jb: &mut [u32],
-    rb: &mut [f64],
-) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: the processor has AVX2 (the caller's `crate::simd::avx2`).
-    return unsafe { avx2::pick_within(js, x, xi, cut2, jb, rb) };
-    #[cfg(not(target_arch = "x86_64"))]
-    pick::<true>(js, x, xi, cut2, jb, rb, |_| true)
+fn fill_block<const RSQ: bool>(
+    list: &impl Candidates,
+    (lo, jb, rb, sb, eb): Block,
+    base: u32,
+    mut pick: impl FnMut(usize, &[u32], &mut [u32], &mut [f64]) -> usize,
+) {
+    let mut k = 0usize;
+    for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
+        let i = lo + a;
+        let rb = if RSQ { &mut rb[k..] } else { &mut [][..] };
+        *s = base + k as u32;
+        k += pick(i, list.row(i), &mut jb[k..], rb);
+        *e = base + k as u32;
+    }
 }
 
 /// Writes the entries of `js` for which `keep(j)` holds (and, when `RSQ`,
@@ -303,7 +308,11 @@ mod tests {
             let mut x = random_points(&mut rng, 3000, Vector3::new(12.0, 12.0, 12.0));
             for k in 0..200 {
                 let a = x[k] + Vector3::new(1.0, 0.0, 0.0);
-                x.push(if k % 2 == 0 { a } else { x[k] + Vector3::new(0.6, 0.8, 0.0) });
+                x.push(if k % 2 == 0 {
+                    a
+                } else {
+                    x[k] + Vector3::new(0.6, 0.8, 0.0)
+                });
             }
             let n = x.len();
             let tags: Vec<i64> = (1..=n as i64).collect();
@@ -326,7 +335,10 @@ mod tests {
                     .count();
             }
             let candidates = list.offsets()[n] as usize;
-            assert!(kept > candidates / 3 && kept < candidates, "{kept} of {candidates}");
+            assert!(
+                kept > candidates / 3 && kept < candidates,
+                "{kept} of {candidates}"
+            );
             assert!(at_cut > 0, "some candidates right at the cutoff");
         }
     }

@@ -135,6 +135,13 @@ impl QuarticW {
         }
     }
 
+    /// The factors `[norm, ih2, scale]` of [`QuarticW::at`]: `W = ((norm *
+    /// t^2) * t^2) * scale` with `t = 1 - rsq * ih2` (for a vector form of
+    /// the same operations).
+    pub fn factors(&self) -> [f64; 3] {
+        [self.norm, self.ih2, self.scale]
+    }
+
     /// `W` at squared distance `rsq < h^2` (a meaningless positive number
     /// beyond: callers select on `rsq < hsq`).
     #[inline(always)]

@@ -29,6 +29,9 @@ use crate::system::atoms::Atoms;
 use crate::system::System;
 use rayon::prelude::*;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// The registry entry.
 pub const ENTRY: PairStyleEntry = PairStyleEntry {
     name: "sph/rhosum",
@@ -95,18 +98,27 @@ impl SphRhosum {
         i: usize,
     ) -> f64 {
         let ti = atoms.kind[i];
-        let mut rho = match self.self_w.get(ti as usize) {
-            Some(Some(w0)) => atoms.mass[i] * w0,
-            _ => 0.0,
-        };
+        let mut rho = self.self_term(atoms, i);
         let (js, rsqs) = near.iter(i);
         for (&j, &rsq) in js.iter().zip(rsqs) {
             let j = j as usize;
-            let w = kernels.of(ti, kernels.kind(atoms.kind, j));
-            let term = atoms.mass[j] * w.at(rsq);
-            rho += if rsq < w.hsq { term } else { 0.0 };
+            rho += term(
+                kernels.of(ti, kernels.kind(atoms.kind, j)),
+                atoms.mass[j],
+                rsq,
+            );
         }
         rho
+    }
+
+    /// The self term `m_i W(0; h_ii)` of local atom `i` (0 when its own
+    /// pair is not computed).
+    #[inline(always)]
+    fn self_term(&self, atoms: AtomsRead, i: usize) -> f64 {
+        match self.self_w.get(atoms.kind[i] as usize) {
+            Some(Some(w0)) => atoms.mass[i] * w0,
+            _ => 0.0,
+        }
     }
 
     /// The density terms of local atom `i` from the entries of its Verlet
@@ -141,8 +153,15 @@ impl SphRhosum {
 
     /// Sets the density of every local atom of a type the style computes
     /// (in place: the sums read masses, types and the near list only),
-    /// with the terms of the frozen pairs when the near list lacks them.
-    fn densities<K: ByTypePair<QuarticW>>(&self, ctx: &mut PairContext, kernels: &K) {
+    /// with the terms of the frozen pairs when the near list lacks them;
+    /// `simd`: the one kernel of `kernels`, to sum in the AVX2 form, given
+    /// only where the processor has AVX2.
+    fn densities<K: ByTypePair<QuarticW>>(
+        &self,
+        ctx: &mut PairContext,
+        kernels: &K,
+        simd: Option<&QuarticW>,
+    ) {
         let mut cache = self.frozen.lock();
         if let Some(frozen) = ctx.frozen {
             let (marking, sums) = &mut *cache;
@@ -166,18 +185,53 @@ impl SphRhosum {
             ..
         } = &mut *ctx.atoms;
         let atoms = AtomsRead { kind, mass };
+        let active = |i: usize| self.active.get(atoms.kind[i] as usize) == Some(&true);
         rho[..*nlocal]
-            .par_iter_mut()
+            .par_chunks_mut(CHUNK)
             .enumerate()
-            .with_min_len(CHUNK)
-            .for_each(|(i, r)| {
-                if self.active.get(atoms.kind[i] as usize) == Some(&true) {
-                    *r = self.density(atoms, near, kernels, i);
-                    if let Some(sums) = frozen {
-                        *r += sums[i];
+            .for_each(|(c, rho)| {
+                let lo = c * CHUNK;
+                let mut sums = [0.0; CHUNK];
+                let sums = &mut sums[..rho.len()];
+                let summed = match simd {
+                    #[cfg(target_arch = "x86_64")]
+                    Some(w) => {
+                        let init = |i| self.self_term(atoms, i);
+                        // SAFETY: `simd` only where the processor has AVX2
+                        // (`crate::simd::avx2`, in `compute`).
+                        unsafe { avx2::sums(near, atoms.mass, w, lo, init, sums) };
+                        true
+                    }
+                    _ => false,
+                };
+                if !summed {
+                    for (a, s) in sums.iter_mut().enumerate() {
+                        if active(lo + a) {
+                            *s = self.density(atoms, near, kernels, lo + a);
+                        }
+                    }
+                }
+                for (a, (r, s)) in rho.iter_mut().zip(sums.iter()).enumerate() {
+                    if active(lo + a) {
+                        *r = *s;
+                        if let Some(sums) = frozen {
+                            *r += sums[lo + a];
+                        }
                     }
                 }
             });
+    }
+}
+
+/// The density term `m_j W(r)` of a neighbour of mass `m_j` at squared
+/// distance `rsq` with kernel `w`, an exact zero beyond its cutoff.
+#[inline(always)]
+fn term(w: &QuarticW, m_j: f64, rsq: f64) -> f64 {
+    let term = m_j * w.at(rsq);
+    if rsq < w.hsq {
+        term
+    } else {
+        0.0
     }
 }
 
@@ -251,14 +305,17 @@ impl Pair for SphRhosum {
             ));
         }
         match self.uniform {
-            Some(w) => self.densities(ctx, &Uniform(w)),
+            Some(w) => {
+                let simd = crate::simd::avx2().then_some(&w);
+                self.densities(ctx, &Uniform(w), simd)
+            }
             None => {
                 let table = Table {
                     flat: &self.kernels,
                     stride: self.stride,
                     none: NONE,
                 };
-                self.densities(ctx, &table)
+                self.densities(ctx, &table, None)
             }
         }
         Ok(())
@@ -284,5 +341,72 @@ impl Pair for SphRhosum {
 
     fn describe(&self) -> String {
         format!("sph/rhosum every {} (cutoff {})", self.nstep, self.cutoff())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbor::NeighborList;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn the_avx2_sums_are_the_scalar_sums_bit_for_bit() {
+        // 2003 atoms at random in a 10^3 box (a last group of 3), masses
+        // in [1, 2), h = 1.3; the near list has cutoff 1.5 h, so some
+        // entries lie beyond h (an exact zero each) and rows differ in
+        // length (about 8 to 30 entries).
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut seed = 12345u64;
+            let mut u = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (n, h) = (2003, 1.3);
+            let x: Vec<Vector3<f64>> = (0..n)
+                .map(|_| Vector3::new(10.0 * u(), 10.0 * u(), 10.0 * u()))
+                .collect();
+            let mass: Vec<f64> = (0..n).map(|_| 1.0 + u()).collect();
+            let kind = vec![1u32; n];
+            let tags: Vec<i64> = (1..=n as i64).collect();
+            let mut list = NeighborList::new();
+            list.build(&x, &tags, n, 1.5 * h, 0.2).unwrap();
+            let mut near = NearList::new();
+            near.build(&list, &x, 1.5 * h);
+            let w = QuarticW::new(h, 3);
+            let style = SphRhosum {
+                nstep: 1,
+                cut: TypeTable::new(),
+                dimension: 3,
+                kernels: Vec::new(),
+                uniform: Some(w),
+                stride: 2,
+                active: vec![false, true],
+                self_w: vec![None, Some(w.at(0.0))],
+                frozen: Scratch::default(),
+            };
+            let atoms = AtomsRead {
+                kind: &kind,
+                mass: &mass,
+            };
+            let mut simd = vec![0.0; n];
+            for (c, sums) in simd.chunks_mut(CHUNK).enumerate() {
+                let init = |i| style.self_term(atoms, i);
+                // SAFETY: the processor has AVX2 (checked above).
+                unsafe { avx2::sums(&near, &mass, &w, c * CHUNK, init, sums) };
+            }
+            let beyond: usize = (0..n)
+                .map(|i| near.iter(i).1.iter().filter(|&&r| r >= w.hsq).count())
+                .sum();
+            assert!(beyond > n, "{beyond} entries beyond h");
+            for (i, s) in simd.iter().enumerate() {
+                let scalar = style.density(atoms, &near, &Uniform(w), i);
+                assert_eq!(scalar.to_bits(), s.to_bits(), "atom {i}");
+                assert!(*s > mass[i] * w.at(0.0), "atom {i} has neighbours");
+            }
+        }
     }
 }
