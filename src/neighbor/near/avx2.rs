@@ -6,7 +6,9 @@
 //! nalgebra's `norm_squared` of a `Vector3` computes, after a leading
 //! `0.0 +` that changes no non-negative value), the strict test `rsq <
 //! cut2` (false for NaN). So it keeps the same entries with the same bits.
-//! The kept lanes are packed to the front with a permutation chosen by the
+//! A position is read as its `(x, y)` pair and its `z` (no masked loads),
+//! which puts candidates 0, 1, 2, 3 of a quad in lanes 0, 2, 1, 3. The
+//! kept lanes are packed to the front with a permutation chosen by the
 //! 4-bit mask of the test, and all four lanes are stored at the write
 //! position, which never passes the first candidate's slot: the lanes past
 //! the kept ones land inside the row's segment and are overwritten later
@@ -31,6 +33,10 @@ struct Packing {
 
 static PACKING: [Packing; 16] = packing();
 
+/// The lane of the vectors of coordinates that candidate `c` of a quad
+/// takes (the order in which the loads interleave them).
+const LANE: [usize; 4] = [0, 2, 1, 3];
+
 const fn packing() -> [Packing; 16] {
     const EMPTY: Packing = Packing {
         r: [0; 8],
@@ -40,19 +46,20 @@ const fn packing() -> [Packing; 16] {
     let mut p = [EMPTY; 16];
     let mut m = 0;
     while m < 16 {
-        let (mut lane, mut k) = (0, 0);
-        while lane < 4 {
+        let (mut c, mut k) = (0, 0);
+        while c < 4 {
+            let lane = LANE[c];
             if (m >> lane) & 1 == 1 {
                 let mut b = 0;
                 while b < 4 {
-                    p[m].j[4 * k + b] = (4 * lane + b) as u8;
+                    p[m].j[4 * k + b] = (4 * c + b) as u8;
                     b += 1;
                 }
                 p[m].r[2 * k] = 2 * lane as i32;
                 p[m].r[2 * k + 1] = 2 * lane as i32 + 1;
                 k += 1;
             }
-            lane += 1;
+            c += 1;
         }
         p[m].n = k;
         m += 1;
@@ -75,7 +82,6 @@ pub(super) fn fill_block(
     cut2: f64,
 ) {
     let c2 = _mm256_set1_pd(cut2);
-    let xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
     super::fill_block::<true>(list, block, base, |i, js, jb, rb| {
         assert!(jb.len() >= js.len() && rb.len() >= js.len());
         let xi = x[i];
@@ -95,14 +101,19 @@ pub(super) fn fill_block(
                 x[q[3] as usize].as_ptr(),
             ];
             // SAFETY: each `p[l]` points to a `Vector3<f64>` of `x`, three
-            // contiguous `f64`; the mask loads those three only.
-            let [r0, r1, r2, r3] = p.map(|p| unsafe { _mm256_maskload_pd(p, xyz) });
-            // Rows (x, y, z, 0) to columns.
-            let (t0, t1) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
-            let (t2, t3) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
-            let dx = _mm256_sub_pd(xx, _mm256_permute2f128_pd::<0x20>(t0, t2));
-            let dy = _mm256_sub_pd(xy, _mm256_permute2f128_pd::<0x20>(t1, t3));
-            let dz = _mm256_sub_pd(xz, _mm256_permute2f128_pd::<0x31>(t0, t2));
+            // contiguous `f64`: two are read at `p[l]`, one at `p[l] + 2`.
+            let (xy01, xy23, z02, z13) = unsafe {
+                (
+                    _mm256_loadu2_m128d(p[1], p[0]),
+                    _mm256_loadu2_m128d(p[3], p[2]),
+                    _mm_loadh_pd(_mm_load_sd(p[0].add(2)), p[2].add(2)),
+                    _mm_loadh_pd(_mm_load_sd(p[1].add(2)), p[3].add(2)),
+                )
+            };
+            // Candidates 0, 1, 2, 3 in lanes 0, 2, 1, 3 (`LANE`).
+            let dx = _mm256_sub_pd(xx, _mm256_unpacklo_pd(xy01, xy23));
+            let dy = _mm256_sub_pd(xy, _mm256_unpackhi_pd(xy01, xy23));
+            let dz = _mm256_sub_pd(xz, _mm256_set_m128d(z13, z02));
             let rsq = _mm256_add_pd(
                 _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                 _mm256_mul_pd(dz, dz),
