@@ -22,6 +22,7 @@
 //!   `de_i = sum_j -1/2 (f_ij . (v_i - v_j))` with `v` the velocity
 //!   estimate `vest` of `fix sph`.
 
+use crate::simd::Real;
 use std::f64::consts::PI;
 
 /// `n_d h^d` of the Lucy kernel `W = n_d (1 + 3s)(1 - s)^3`, `s = r/h`
@@ -79,9 +80,9 @@ impl LucyGrad {
 
     /// `(dW/dr)/r` at distance `r < h`.
     #[inline(always)]
-    pub fn at(&self, r: f64) -> f64 {
-        let t = self.h - r;
-        self.a * t * t * self.scale
+    pub fn at<T: Real>(&self, r: T) -> T {
+        let t = T::splat(self.h) - r;
+        T::splat(self.a) * t * t * T::splat(self.scale)
     }
 }
 
@@ -232,14 +233,10 @@ impl Monaghan {
     /// `Pi_ij` from `c_i + c_j`, `vr`, `r^2` and `rho_i + rho_j`; both
     /// branches are evaluated and one selected (no unpredictable jump).
     #[inline(always)]
-    pub fn at(&self, c_sum: f64, vr: f64, rsq: f64, rho_sum: f64) -> f64 {
-        let mu = self.h * vr / (rsq + self.eps);
-        let pi = self.neg_alpha * c_sum * mu / rho_sum;
-        if vr < 0.0 {
-            pi
-        } else {
-            0.0
-        }
+    pub fn at<T: Real>(&self, c_sum: T, vr: T, rsq: T, rho_sum: T) -> T {
+        let mu = T::splat(self.h) * vr / (rsq + T::splat(self.eps));
+        let pi = T::splat(self.neg_alpha) * c_sum * mu / rho_sum;
+        pi.where_negative(vr)
     }
 }
 
@@ -282,8 +279,8 @@ pub fn lj_long_range_correction(h: f64) -> f64 {
 /// The factor `2 nu m_i m_j F / (rho_i rho_j)` of the Morris viscous force
 /// `factor (v_i - v_j)` (`F = (dW/dr)/r`).
 #[inline]
-pub fn morris_factor(nu: f64, mi: f64, mj: f64, rho_i: f64, rho_j: f64, wfd: f64) -> f64 {
-    2.0 * nu / (rho_i * rho_j) * (mi * mj * wfd)
+pub fn morris_factor<T: Real>(nu: f64, mi: T, mj: T, rho_i: T, rho_j: T, wfd: T) -> T {
+    T::splat(2.0 * nu) / (rho_i * rho_j) * (mi * mj * wfd)
 }
 
 #[cfg(test)]
