@@ -136,20 +136,13 @@ impl QuarticW {
         }
     }
 
-    /// The factors `[norm, ih2, scale]` of [`QuarticW::at`]: `W = ((norm *
-    /// t^2) * t^2) * scale` with `t = 1 - rsq * ih2` (for a vector form of
-    /// the same operations).
-    pub fn factors(&self) -> [f64; 3] {
-        [self.norm, self.ih2, self.scale]
-    }
-
     /// `W` at squared distance `rsq < h^2` (a meaningless positive number
-    /// beyond: callers select on `rsq < hsq`).
+    /// beyond: callers select on `rsq < hsq`), in every lane of `T`.
     #[inline(always)]
-    pub fn at(&self, rsq: f64) -> f64 {
-        let t = 1.0 - rsq * self.ih2;
+    pub fn at<T: Real>(&self, rsq: T) -> T {
+        let t = T::splat(1.0) - rsq * T::splat(self.ih2);
         let t2 = t * t;
-        self.norm * t2 * t2 * self.scale
+        T::splat(self.norm) * t2 * t2 * T::splat(self.scale)
     }
 }
 

@@ -1,13 +1,14 @@
 //! The AVX2 form of the density sums of one kernel for every pair
 //! ([`super::SphRhosum`] with a `Uniform` kernel): the terms `mass_j *
-//! W(rsq)` of four entries of a row at a time (`W` as [`QuarticW::at`], an
-//! exact zero beyond `hsq`), then added to the sum one by one in list
-//! order, as the scalar loop does. So every atom's sum has the bits of the
-//! scalar loop.
+//! W(rsq)` of four entries of a row at a time (`W`: [`QuarticW::at`] on
+//! [`F64x4`] lanes; an exact zero beyond `hsq`), then added to the sum one
+//! by one in list order, as the scalar loop does. So every atom's sum has
+//! the bits of the scalar loop.
 
 use std::arch::x86_64::*;
 
 use crate::neighbor::NearList;
+use crate::simd::F64x4;
 use crate::sph::lammps_sph::QuarticW;
 
 /// For local atoms `i` in `lo..lo + out.len()`: `out[i - lo] = init(i) +
@@ -25,8 +26,7 @@ pub(super) fn sums(
     init: impl Fn(usize) -> f64,
     out: &mut [f64],
 ) {
-    let [norm, ih2, scale] = w.factors().map(|f| _mm256_set1_pd(f));
-    let (hsq, one) = (_mm256_set1_pd(w.hsq), _mm256_set1_pd(1.0));
+    let hsq = _mm256_set1_pd(w.hsq);
     for (a, out) in out.iter_mut().enumerate() {
         let i = lo + a;
         let (js, rsqs) = near.iter(i);
@@ -42,10 +42,7 @@ pub(super) fn sums(
             ];
             // SAFETY: `m` and `r` are four `f64`.
             let (mj, rsq) = unsafe { (_mm256_loadu_pd(m.as_ptr()), _mm256_loadu_pd(r.as_ptr())) };
-            let t = _mm256_sub_pd(one, _mm256_mul_pd(rsq, ih2));
-            let t2 = _mm256_mul_pd(t, t);
-            let wv = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(norm, t2), t2), scale);
-            let term = _mm256_mul_pd(mj, wv);
+            let term = _mm256_mul_pd(mj, w.at(F64x4(rsq)).0);
             let term = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(rsq, hsq), term);
             let mut terms = [0.0; 4];
             // SAFETY: `terms` is four `f64`.
