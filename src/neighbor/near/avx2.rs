@@ -20,9 +20,11 @@ use nalgebra::Vector3;
 
 use super::{Block, Candidates};
 
-/// For a 4-bit mask `m` of kept lanes: the `u32`-lane permutation that
-/// packs the kept `f64` lanes to the front (`r`), the byte shuffle that
-/// packs the kept `u32` lanes (`j`), and how many are kept (`n`); the
+/// For a 4-bit mask `m` of the test (bit `l`: lane `l`, which holds
+/// candidate `c` where `LANE[c] == l`): the `u32`-lane permutation that
+/// packs the squared distances of the kept candidates to the front in
+/// candidate order (`r`), the byte shuffle that packs their indices (`j`,
+/// whose lanes are in candidate order), and how many are kept (`n`); the
 /// other lanes are don't-care. One cache line.
 #[repr(C, align(64))]
 struct Packing {
@@ -37,6 +39,7 @@ static PACKING: [Packing; 16] = packing();
 /// takes (the order in which the loads interleave them).
 const LANE: [usize; 4] = [0, 2, 1, 3];
 
+/// The 16 rows of [`PACKING`].
 const fn packing() -> [Packing; 16] {
     const EMPTY: Packing = Packing {
         r: [0; 8],
