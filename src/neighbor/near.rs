@@ -31,6 +31,9 @@ use rayon::prelude::*;
 
 use super::NeighborList;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// Local atoms per block (and per parallel task).
 pub const BLOCK: usize = 256;
 
@@ -96,7 +99,14 @@ impl NearList {
     /// Picks from `list` the neighbours closer than `cutoff` at positions
     /// `x` (local then halo, the indexing of `list`).
     pub fn build(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64) {
-        self.fill::<true>(list, x, cutoff, None);
+        self.build_with(list, x, cutoff, crate::simd::avx2());
+    }
+
+    /// [`NearList::build`], in the AVX2 form of the pick when `simd`, which
+    /// only a processor with AVX2 may ask ([`crate::simd::avx2`]); the same
+    /// list either way.
+    fn build_with(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64, simd: bool) {
+        self.fill::<true>(list, x, cutoff, None, simd);
         self.cutoff = cutoff;
         self.built = true;
     }
@@ -105,18 +115,20 @@ impl NearList {
     /// distances: candidates for [`NearList::build`] (and no near list
     /// itself: [`NearList::covers`] is false).
     pub fn build_without(&mut self, list: &impl Candidates, exclude: Exclude) {
-        self.fill::<false>(list, &[], f64::INFINITY, Some(exclude));
+        self.fill::<false>(list, &[], f64::INFINITY, Some(exclude), false);
         self.built = false;
     }
 
     /// The entries of `list` kept (within `cutoff` of `x`, with their
-    /// squared distances, when `RSQ`), without the pairs of `exclude`.
+    /// squared distances, when `RSQ`), without the pairs of `exclude`;
+    /// `simd`: [`NearList::build_with`].
     fn fill<const RSQ: bool>(
         &mut self,
         list: &impl Candidates,
         x: &[Vector3<f64>],
         cutoff: f64,
         exclude: Option<Exclude>,
+        simd: bool,
     ) {
         let offsets = list.layout();
         let n = offsets.len().saturating_sub(1);
@@ -142,28 +154,23 @@ impl NearList {
             (j_rest, r_rest, s_rest, e_rest) = (jr, rr, sr, er);
             blocks.push((lo, jb, rb, sb, eb));
         }
-        blocks
-            .into_par_iter()
-            .for_each(move |(lo, jb, rb, sb, eb)| {
-                let base = offsets[lo];
-                let mut k = 0usize;
-                for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
-                    let i = lo + a;
-                    let js = list.row(i);
-                    let xi = if RSQ { x[i] } else { Vector3::zeros() };
-                    let jb = &mut jb[k..];
-                    let rb = if RSQ { &mut rb[k..] } else { &mut [][..] };
-                    *s = base + k as u32;
-                    let class = exclude.map(|ex| (ex.class, ex.class[i]));
-                    k += match class.filter(|&(_, ci)| ci != 0) {
-                        None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
-                        Some((class, ci)) => {
-                            pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci)
-                        }
-                    };
-                    *e = base + k as u32;
+        blocks.into_par_iter().for_each(move |block| {
+            let base = offsets[block.0];
+            if RSQ && simd {
+                // SAFETY: `simd` only where the processor has AVX2
+                // (`NearList::build_with`).
+                #[cfg(target_arch = "x86_64")]
+                return unsafe { avx2::fill_block(list, block, base, x, cut2) };
+            }
+            fill_block::<RSQ>(list, block, base, |i, js, jb, rb| {
+                let xi = if RSQ { x[i] } else { Vector3::zeros() };
+                let class = exclude.map(|ex| (ex.class, ex.class[i]));
+                match class.filter(|&(_, ci)| ci != 0) {
+                    None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
+                    Some((class, ci)) => pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci),
                 }
             });
+        });
     }
 
     /// Whether the list has been built with a cutoff of at least `cutoff`.
@@ -200,6 +207,36 @@ impl NearList {
     /// Forgets the list (the next [`NearList::covers`] is false).
     pub fn invalidate(&mut self) {
         self.built = false;
+    }
+}
+
+/// A block's first atom and its parts of the entries (`j`, `rsq`) and of
+/// the bounds (`start`, `end`).
+type Block<'a> = (
+    usize,
+    &'a mut [u32],
+    &'a mut [f64],
+    &'a mut [u32],
+    &'a mut [u32],
+);
+
+/// Fills the rows of `block` (segment start `base`) from `list`: row `i`
+/// keeps `pick(i, row, j, rsq)` entries, written to the front of `j` and
+/// (when `RSQ`) `rsq`, the rest of the block's segment.
+#[inline(always)]
+fn fill_block<const RSQ: bool>(
+    list: &impl Candidates,
+    (lo, jb, rb, sb, eb): Block,
+    base: u32,
+    mut pick: impl FnMut(usize, &[u32], &mut [u32], &mut [f64]) -> usize,
+) {
+    let mut k = 0usize;
+    for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
+        let i = lo + a;
+        let rb = if RSQ { &mut rb[k..] } else { &mut [][..] };
+        *s = base + k as u32;
+        k += pick(i, list.row(i), &mut jb[k..], rb);
+        *e = base + k as u32;
     }
 }
 
@@ -268,6 +305,54 @@ mod tests {
             assert_eq!(j, &want[..], "atom {i}");
             assert!(rsq.iter().all(|&r| r == 0.25));
             assert_eq!(j.len(), if i == 0 || i == 599 { 1 } else { 2 });
+        }
+    }
+
+    #[test]
+    fn the_avx2_pick_keeps_the_entries_of_the_scalar_pick_bit_for_bit() {
+        // 3000 random atoms in a 12^3 box, and 200 at distances exactly
+        // 1.0 from atom 0 or its image of a shifted copy (the strict test
+        // at the cutoff); cutoff 1.0, skin 0.3: about half the candidates
+        // are kept.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            use super::super::testutil::{random_points, Rng};
+            let mut rng = Rng(7);
+            let mut x = random_points(&mut rng, 3000, Vector3::new(12.0, 12.0, 12.0));
+            for k in 0..200 {
+                let a = x[k] + Vector3::new(1.0, 0.0, 0.0);
+                x.push(if k % 2 == 0 {
+                    a
+                } else {
+                    x[k] + Vector3::new(0.6, 0.8, 0.0)
+                });
+            }
+            let n = x.len();
+            let tags: Vec<i64> = (1..=n as i64).collect();
+            let mut list = NeighborList::new();
+            list.build(&x, &tags, n, 1.0, 0.3).unwrap();
+            let (mut scalar, mut simd) = (NearList::new(), NearList::new());
+            scalar.build_with(&list, &x, 1.0, false);
+            simd.build_with(&list, &x, 1.0, true);
+            let (mut kept, mut at_cut) = (0, 0);
+            for i in 0..n {
+                let ((js, rs), (jv, rv)) = (scalar.iter(i), simd.iter(i));
+                assert_eq!(js, jv, "atom {i}");
+                let bits = |r: &[f64]| r.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(rs), bits(rv), "atom {i}");
+                kept += js.len();
+                at_cut += list
+                    .iter(i)
+                    .iter()
+                    .filter(|&&j| (x[i] - x[j as usize]).norm_squared() == 1.0)
+                    .count();
+            }
+            let candidates = list.offsets()[n] as usize;
+            assert!(
+                kept > candidates / 3 && kept < candidates,
+                "{kept} of {candidates}"
+            );
+            assert!(at_cut > 0, "some candidates right at the cutoff");
         }
     }
 

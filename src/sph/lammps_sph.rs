@@ -137,12 +137,12 @@ impl QuarticW {
     }
 
     /// `W` at squared distance `rsq < h^2` (a meaningless positive number
-    /// beyond: callers select on `rsq < hsq`).
+    /// beyond: callers select on `rsq < hsq`), in every lane of `T`.
     #[inline(always)]
-    pub fn at(&self, rsq: f64) -> f64 {
-        let t = 1.0 - rsq * self.ih2;
+    pub fn at<T: Real>(&self, rsq: T) -> T {
+        let t = T::splat(1.0) - rsq * T::splat(self.ih2);
         let t2 = t * t;
-        self.norm * t2 * t2 * self.scale
+        T::splat(self.norm) * t2 * t2 * T::splat(self.scale)
     }
 }
 
