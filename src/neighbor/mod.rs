@@ -35,7 +35,7 @@ mod testutil;
 
 pub use bins::{CellBins, Grid, Stencil};
 pub use error::NeighborError;
-pub use near::{Exclude, NearList};
+pub use near::NearList;
 pub use pairs::Pairs;
 pub use policy::RebuildPolicy;
 pub use sort::{apply_permutation, SpatialSort};

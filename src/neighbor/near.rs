@@ -14,13 +14,6 @@
 //! stored with it. **Order.** That of the Verlet list (by tag), so gathers
 //! over it sum in the same order for any thread or rank count.
 //!
-//! **Left out.** Given [`Exclude`], the entries `j` of an atom `i` of a
-//! class (not 0) with `j` of the same class are left out (the pairs of
-//! frozen atoms with equal `vest`, `crate::run::frozen`); the other atoms'
-//! entries are untouched. [`NearList::build_without`] keeps every other
-//! entry (no cutoff, no distances): the Verlet list without those pairs,
-//! itself [`Candidates`] to pick from at every step.
-//!
 //! **Storage.** Blocks of [`BLOCK`] local atoms own the segment of the
 //! Verlet list's entries of their atoms; each block writes the kept entries
 //! of its atoms to the front of its segment, so blocks fill in parallel
@@ -38,8 +31,7 @@ mod avx2;
 pub const BLOCK: usize = 256;
 
 /// What a [`NearList`] is picked from: rows of candidate neighbours of the
-/// local atoms in segments of a Verlet list's layout (a [`NeighborList`],
-/// or a [`NearList`] picked from one).
+/// local atoms in segments of a Verlet list's layout (a [`NeighborList`]).
 pub trait Candidates: Sync {
     /// Start of each local atom's segment, `n_local + 1` entries (empty
     /// before the first build).
@@ -57,22 +49,6 @@ impl Candidates for NeighborList {
     }
 }
 
-impl Candidates for NearList {
-    fn layout(&self) -> &[u32] {
-        &self.layout
-    }
-    fn row(&self, i: usize) -> &[u32] {
-        &self.j[self.start[i] as usize..self.end[i] as usize]
-    }
-}
-
-/// Pairs to leave out: those of two atoms of the same class.
-#[derive(Clone, Copy, Debug)]
-pub struct Exclude<'a> {
-    /// The class of each atom (indexed like the positions); 0: none.
-    pub class: &'a [u32],
-}
-
 /// The neighbours within a cutoff, in CSR form (see the module docs).
 #[derive(Clone, Debug, Default)]
 pub struct NearList {
@@ -81,11 +57,8 @@ pub struct NearList {
     end: Vec<u32>,
     /// Neighbour indices (into the positions slice).
     j: Vec<u32>,
-    /// Squared distances, `|x_i - x_j|^2` (empty after
-    /// [`NearList::build_without`]).
+    /// Squared distances, `|x_i - x_j|^2`.
     rsq: Vec<f64>,
-    /// The segments' layout (that of the candidates).
-    layout: Vec<u32>,
     cutoff: f64,
     built: bool,
 }
@@ -106,39 +79,21 @@ impl NearList {
     /// only a processor with AVX2 may ask ([`crate::simd::avx2`]); the same
     /// list either way.
     fn build_with(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64, simd: bool) {
-        self.fill::<true>(list, x, cutoff, None, simd);
+        self.fill(list, x, cutoff, simd);
         self.cutoff = cutoff;
         self.built = true;
     }
 
-    /// Keeps every entry of `list` but the pairs of `exclude`, without
-    /// distances: candidates for [`NearList::build`] (and no near list
-    /// itself: [`NearList::covers`] is false).
-    pub fn build_without(&mut self, list: &impl Candidates, exclude: Exclude) {
-        self.fill::<false>(list, &[], f64::INFINITY, Some(exclude), false);
-        self.built = false;
-    }
-
-    /// The entries of `list` kept (within `cutoff` of `x`, with their
-    /// squared distances, when `RSQ`), without the pairs of `exclude`;
-    /// `simd`: [`NearList::build_with`].
-    fn fill<const RSQ: bool>(
-        &mut self,
-        list: &impl Candidates,
-        x: &[Vector3<f64>],
-        cutoff: f64,
-        exclude: Option<Exclude>,
-        simd: bool,
-    ) {
+    /// The entries of `list` within `cutoff` of `x`, with their squared
+    /// distances; `simd`: [`NearList::build_with`].
+    fn fill(&mut self, list: &impl Candidates, x: &[Vector3<f64>], cutoff: f64, simd: bool) {
         let offsets = list.layout();
         let n = offsets.len().saturating_sub(1);
         let total = offsets.last().map_or(0, |&t| t as usize);
-        self.layout.clear();
-        self.layout.extend_from_slice(offsets);
         self.start.resize(n, 0);
         self.end.resize(n, 0);
         self.j.resize(total, 0);
-        self.rsq.resize(if RSQ { total } else { 0 }, 0.0);
+        self.rsq.resize(total, 0.0);
         let cut2 = cutoff * cutoff;
         // Split the entry arrays at block boundaries.
         let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
@@ -148,7 +103,7 @@ impl NearList {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let len = (offsets[hi] - offsets[lo]) as usize;
             let (jb, jr) = std::mem::take(&mut j_rest).split_at_mut(len);
-            let (rb, rr) = std::mem::take(&mut r_rest).split_at_mut(if RSQ { len } else { 0 });
+            let (rb, rr) = std::mem::take(&mut r_rest).split_at_mut(len);
             let (sb, sr) = std::mem::take(&mut s_rest).split_at_mut(hi - lo);
             let (eb, er) = std::mem::take(&mut e_rest).split_at_mut(hi - lo);
             (j_rest, r_rest, s_rest, e_rest) = (jr, rr, sr, er);
@@ -156,19 +111,14 @@ impl NearList {
         }
         blocks.into_par_iter().for_each(move |block| {
             let base = offsets[block.0];
-            if RSQ && simd {
+            if simd {
                 // SAFETY: `simd` only where the processor has AVX2
                 // (`NearList::build_with`).
                 #[cfg(target_arch = "x86_64")]
                 return unsafe { avx2::fill_block(list, block, base, x, cut2) };
             }
-            fill_block::<RSQ>(list, block, base, |i, js, jb, rb| {
-                let xi = if RSQ { x[i] } else { Vector3::zeros() };
-                let class = exclude.map(|ex| (ex.class, ex.class[i]));
-                match class.filter(|&(_, ci)| ci != 0) {
-                    None => pick::<RSQ>(js, x, xi, cut2, jb, rb, |_| true),
-                    Some((class, ci)) => pick::<RSQ>(js, x, xi, cut2, jb, rb, |j| class[j] != ci),
-                }
+            fill_block(list, block, base, |i, js, jb, rb| {
+                pick(js, x, x[i], cut2, jb, rb)
             });
         });
     }
@@ -222,9 +172,9 @@ type Block<'a> = (
 
 /// Fills the rows of `block` (segment start `base`) from `list`: row `i`
 /// keeps `pick(i, row, j, rsq)` entries, written to the front of `j` and
-/// (when `RSQ`) `rsq`, the rest of the block's segment.
+/// `rsq`, the rest of the block's segment.
 #[inline(always)]
-fn fill_block<const RSQ: bool>(
+fn fill_block(
     list: &impl Candidates,
     (lo, jb, rb, sb, eb): Block,
     base: u32,
@@ -233,38 +183,31 @@ fn fill_block<const RSQ: bool>(
     let mut k = 0usize;
     for (a, (s, e)) in sb.iter_mut().zip(eb.iter_mut()).enumerate() {
         let i = lo + a;
-        let rb = if RSQ { &mut rb[k..] } else { &mut [][..] };
         *s = base + k as u32;
-        k += pick(i, list.row(i), &mut jb[k..], rb);
+        k += pick(i, list.row(i), &mut jb[k..], &mut rb[k..]);
         *e = base + k as u32;
     }
 }
 
-/// Writes the entries of `js` for which `keep(j)` holds (and, when `RSQ`,
-/// which are closer than `cut2` (squared) to `xi`, with that squared
-/// distance in `rb`) to the front of `jb`; returns how many. Branch-free:
-/// written always, kept on a hit (entry `k` is at or before the
-/// candidate's own slot).
+/// Writes the entries of `js` closer than `cut2` (squared) to `xi`, with
+/// that squared distance in `rb`, to the front of `jb`; returns how many.
+/// Branch-free: written always, kept on a hit (entry `k` is at or before
+/// the candidate's own slot).
 #[inline(always)]
-fn pick<const RSQ: bool>(
+fn pick(
     js: &[u32],
     x: &[Vector3<f64>],
     xi: Vector3<f64>,
     cut2: f64,
     jb: &mut [u32],
     rb: &mut [f64],
-    keep: impl Fn(usize) -> bool,
 ) -> usize {
     let mut k = 0;
     for &j in js {
         jb[k] = j;
-        if RSQ {
-            let rsq = (xi - x[j as usize]).norm_squared();
-            rb[k] = rsq;
-            k += usize::from((rsq < cut2) & keep(j as usize));
-        } else {
-            k += usize::from(keep(j as usize));
-        }
+        let rsq = (xi - x[j as usize]).norm_squared();
+        rb[k] = rsq;
+        k += usize::from(rsq < cut2);
     }
     k
 }
@@ -354,32 +297,5 @@ mod tests {
             );
             assert!(at_cut > 0, "some candidates right at the cutoff");
         }
-    }
-
-    #[test]
-    fn leaves_out_the_pairs_of_atoms_of_one_class() {
-        // The same line; atoms 0..300 are of class 1 but atom 100 (class
-        // 2). An atom of a class keeps its neighbours of no class or
-        // another class; atoms of no class keep all.
-        let (x, list) = line();
-        let mut class: Vec<u32> = (0..600).map(|k| u32::from(k < 300)).collect();
-        class[100] = 2;
-        let mut live = NearList::new();
-        live.build_without(&list, Exclude { class: &class });
-        assert!(!live.covers(0.0), "candidates, not a near list");
-        let mut near = NearList::new();
-        near.build(&live, &x, 1.0);
-        for i in 0..600usize {
-            let want: Vec<u32> = [i.wrapping_sub(1), i + 1]
-                .into_iter()
-                .filter(|&j| j < 600)
-                .filter(|&j| class[i] == 0 || class[j] != class[i])
-                .map(|j| j as u32)
-                .collect();
-            assert_eq!(near.iter(i).0, &want[..], "atom {i}");
-        }
-        assert_eq!(near.iter(100).0, &[99, 101]);
-        assert_eq!(near.iter(299).0, &[300]);
-        assert!(near.iter(50).0.is_empty());
     }
 }

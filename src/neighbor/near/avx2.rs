@@ -85,7 +85,7 @@ pub(super) fn fill_block(
     cut2: f64,
 ) {
     let c2 = _mm256_set1_pd(cut2);
-    super::fill_block::<true>(list, block, base, |i, js, jb, rb| {
+    super::fill_block(list, block, base, |i, js, jb, rb| {
         assert!(jb.len() >= js.len() && rb.len() >= js.len());
         let xi = x[i];
         let (xx, xy, xz) = (
@@ -142,6 +142,6 @@ pub(super) fn fill_block(
             }
             k += pack.n;
         }
-        k + super::pick::<true>(tail, x, xi, cut2, &mut jb[k..], &mut rb[k..], |_| true)
+        k + super::pick(tail, x, xi, cut2, &mut jb[k..], &mut rb[k..])
     });
 }
