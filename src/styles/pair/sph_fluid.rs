@@ -590,22 +590,27 @@ fn gather_lanes<const KIND: u8>(ctx: &mut PairContext, sites: &[Site], c: &PairF
         .enumerate()
         .for_each(|(b, ((f, drho), de))| {
             let base = b * CHUNK;
-            let mut order = [(0usize, 0usize); CHUNK];
+            // Keys `(u16::MAX - row length) << 16 | atom in block`: sorted
+            // ascending, the longest rows first (lengths past u16::MAX
+            // tie, which only changes the grouping).
+            let mut order = [0u32; CHUNK];
             let mut busy = 0;
             for a in 0..f.len() {
                 let (s, e) = near.span(base + a);
                 if e > s {
-                    order[busy] = (e - s, a);
+                    let short = u16::MAX - (e - s).min(usize::from(u16::MAX)) as u16;
+                    order[busy] = u32::from(short) << 16 | a as u32;
                     busy += 1;
                 }
             }
-            order[..busy].sort_unstable_by(|p, q| q.0.cmp(&p.0).then(p.1.cmp(&q.1)));
+            order[..busy].sort_unstable();
             for group in order[..busy].chunks(4) {
-                let last = group.len() - 1;
-                let own: [usize; 4] = std::array::from_fn(|l| base + group[l.min(last)].1);
+                let at = |l: usize| (group[l.min(group.len() - 1)] & 0xffff) as usize;
+                let own = [at(0), at(1), at(2), at(3)].map(|a| base + a);
                 // SAFETY: only called where `crate::simd::avx2()` found AVX2.
                 let sums = unsafe { pressure_lanes::<KIND>(near, sites, c, own, group.len()) };
-                for (&(_, a), (df, dr, dd)) in group.iter().zip(sums) {
+                for (l, (df, dr, dd)) in sums.into_iter().take(group.len()).enumerate() {
+                    let a = own[l] - base;
                     f[a] += df;
                     drho[a] += dr;
                     de[a] += dd;
