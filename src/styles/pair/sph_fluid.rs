@@ -236,12 +236,14 @@ impl SphFluid {
                     }
                 };
                 *out = Site {
-                    x: a.x[i].into(),
-                    v: a.vest[i].into(),
-                    p,
-                    c,
-                    rho,
-                    m,
+                    num: SiteOf {
+                        x: a.x[i].into(),
+                        v: a.vest[i].into(),
+                        p,
+                        c,
+                        rho,
+                        m,
+                    },
                     kind: a.kind[i],
                 };
             });
@@ -336,15 +338,7 @@ const CHUNK: usize = 256;
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C)]
 struct Site {
-    x: [f64; 3],
-    /// The velocity estimate `vest`.
-    v: [f64; 3],
-    /// `p/rho^2` (heat conduction: the energy `e`).
-    p: f64,
-    /// Sound speed.
-    c: f64,
-    rho: f64,
-    m: f64,
+    num: SiteOf<f64>,
     kind: u32,
 }
 
@@ -383,29 +377,20 @@ impl PairFactors {
     }
 }
 
-/// What the pressure terms read of an atom ([`Site`] without the type),
-/// for one atom (`f64`) or one per lane ([`F64x4`]).
+/// The numbers of an atom's [`Site`], for one atom (`f64`) or one per
+/// lane ([`F64x4`]).
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
 struct SiteOf<T> {
     x: [T; 3],
+    /// The velocity estimate `vest`.
     v: [T; 3],
+    /// `p/rho^2` (heat conduction: the energy `e`).
     p: T,
+    /// Sound speed.
     c: T,
     rho: T,
     m: T,
-}
-
-impl SiteOf<f64> {
-    #[inline(always)]
-    fn of(s: &Site) -> Self {
-        SiteOf {
-            x: s.x,
-            v: s.v,
-            p: s.p,
-            c: s.c,
-            rho: s.rho,
-            m: s.m,
-        }
-    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -416,13 +401,14 @@ impl SiteOf<F64x4> {
     #[inline(always)]
     fn lanes(s: [&Site; 4]) -> Self {
         const _: () = assert!(
-            std::mem::offset_of!(Site, v) == 24
-                && std::mem::offset_of!(Site, p) == 48
-                && std::mem::offset_of!(Site, c) == 56
-                && std::mem::offset_of!(Site, rho) == 64
-                && std::mem::offset_of!(Site, m) == 72
+            std::mem::offset_of!(Site, num) == 0
+                && std::mem::offset_of!(SiteOf<f64>, v) == 24
+                && std::mem::offset_of!(SiteOf<f64>, p) == 48
+                && std::mem::offset_of!(SiteOf<f64>, c) == 56
+                && std::mem::offset_of!(SiteOf<f64>, rho) == 64
+                && std::mem::offset_of!(SiteOf<f64>, m) == 72
         );
-        let at = |k: usize| s.map(|s| (s as *const Site).cast::<f64>().wrapping_add(k));
+        let at = |k: usize| s.map(|s| (&s.num as *const SiteOf<f64>).cast::<f64>().wrapping_add(k));
         // SAFETY: `Site` is `repr(C)` with ten `f64` from its start (checked
         // above): each record has four at 0 and 4 and two at 8.
         let ([x0, x1, x2, v0], [v1, v2, p, c], [rho, m]) = unsafe {
@@ -513,14 +499,13 @@ fn sums<const KIND: u8, F: ByTypePair<PairFactors>>(
     i: usize,
     f: &F,
 ) -> (Vector3<f64>, f64, f64) {
-    let si = &sites[i];
+    let (si, ti) = (&sites[i].num, sites[i].kind);
     let mut force = Vector3::zeros();
     let (mut drho, mut de) = (0.0, 0.0);
     let (mi, rho_i) = (si.m, si.rho);
-    let si_of = SiteOf::of(si);
     for (&j, &rsq) in js.iter().zip(rsqs) {
-        let sj = &sites[j as usize];
-        let c = f.of(si.kind, sj.kind);
+        let (sj, tj) = (&sites[j as usize].num, sites[j as usize].kind);
+        let c = f.of(ti, tj);
         // Always true where every pair has the cutoff of the list.
         if rsq >= c.hsq {
             continue;
@@ -533,7 +518,7 @@ fn sums<const KIND: u8, F: ByTypePair<PairFactors>>(
             de += dd * c.k * (si.p - sj.p) * wfd;
             continue;
         }
-        let t = pressure_term::<f64, KIND>(&si_of, &SiteOf::of(sj), rsq, c);
+        let t = pressure_term::<f64, KIND>(si, sj, rsq, c);
         force += Vector3::from(t.d) * t.fpair;
         drho += mj * t.vr * t.wfd;
         if KIND == MORRIS {
