@@ -8,6 +8,7 @@ a case whose result.json exists is finished and not rerun). After the runs,
 each study writes its tables (CSV) and figures (SVG) and prints its checks.
 """
 import argparse
+import concurrent.futures
 import csv
 import json
 import math
@@ -16,6 +17,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 
 import paper_figures as figs
@@ -124,12 +126,27 @@ def ex2_cases(quick):
                 for m in ("grit", "glass") for d in ("no", "yes")}
         extra = {}
     out = []
-    for (m, d), aspects in sets.items():
-        for a in aspects:
-            v = {"material": m, "aspect": fmt(a), "dilatancy": d, **extra}
-            out.append(Case("ex2", f"{m}_a{fmt(a)}_dil{d}", "in.column_collapse", v,
-                            weight=a ** 1.5, meta={"material": m, "aspect": a, "dilatancy": d}))
+    # Quick: the elastoplastic columns to 1 s (their heights are at rest
+    # from 0.75 s).
+    ep = {**EX2_ELASTOPLASTIC, **({"tend": "1"} if quick else {})}
+    for law, law_vars in (("viscous", {}), ("elastoplastic", ep)):
+        for (m, d), aspects in sets.items():
+            for a in aspects:
+                v = {"material": m, "aspect": fmt(a), "dilatancy": d, **extra, **law_vars}
+                out.append(Case("ex2", f"{m}_a{fmt(a)}_dil{d}{law_suffix(law)}", "in.column_collapse", v,
+                                weight=a ** 1.5, meta={"material": m, "aspect": a, "dilatancy": d, "law": law}))
     return out
+
+
+# The opt-in law with memory (docs/theory.md, "Rigid regime"), as in Ex. 1.
+# Its deposits come to rest (rms speed of the loaded grains ~1e-3 m/s)
+# while the front's unloaded grains still slide, so the loaded-grain stop
+# rule fires during the flow (a = 2: at 0.54 s, runout 0.30 m, 0.33 m at
+# rest): the runs go to a fixed 1.5 s instead. Grit and glass heights
+# change by less than 1 mm after 0.75 s (docs/validation.md).
+# Window of the at-rest check of the Ex. 2 deposits, s.
+REST_WINDOW = 0.25
+EX2_ELASTOPLASTIC = {"stress_law": "elastoplastic", "hourglass": "0.03", "vstop": "0", "tend": "1.5"}
 
 
 def param_cases(quick, fine):
@@ -180,6 +197,36 @@ def ex3_cases(quick):
                             {"case": c, "slope": str(s), **extra}, weight=8,
                             meta={"case": c, "slope": s}))
     return out
+
+
+def run_all(todo, talus, results, nt, jobs):
+    """Runs the cases of `todo`, `jobs` at a time, with a progress line (case
+    k of n, ETA from the cost weights of the cases finished so far) as each
+    starts. A failed case stops the set after the running ones end."""
+    if jobs > 1 and not nt:
+        nt = max(1, (os.cpu_count() or 1) // jobs)  # the cores shared among the jobs
+    t0, done = time.time(), {"weight": 0.0, "started": 0}
+    weight_all = sum(c.weight for c in todo)
+    lock = threading.Lock()
+
+    def one(c):
+        with lock:
+            done["started"] += 1
+            eta = ""
+            if done["weight"] > 0:
+                rate = (time.time() - t0) / done["weight"]
+                eta = f", ETA {int(rate * (weight_all - done['weight']) // 60)} min"
+            print(f"[{done['started']}/{len(todo)}] {c.study}/{c.name}{eta}", flush=True)
+        run_case(c, talus, results, nt)
+        with lock:
+            done["weight"] += c.weight
+
+    pool = concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs))
+    try:
+        for f in [pool.submit(one, c) for c in todo]:
+            f.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def run_case(case, talus, results, nt):
@@ -296,30 +343,60 @@ def report_ex2(results, quick, talus):
         L0 = 0.09 if m["material"] == "grit" else 0.025
         H0 = m["aspect"] * L0
         runout, height = d["runout_m"], d["height_m"]
+        law = m.get("law", "viscous")
+        # Settling: the height change over the last REST_WINDOW of the run.
+        dx = 0.01 if m["material"] == "grit" else 0.005
+        before = deposit_at(talus, dump_of(results, r), d["time_s"] - REST_WINDOW, dx)["height_m"]
         rows.append([m["material"], m["dilatancy"], m["aspect"], L0, H0, runout, height,
-                     (runout - L0) / L0, H0 / height])
-        groups.setdefault((m["material"], m["dilatancy"]), []).append(rows[-1])
+                     (runout - L0) / L0, H0 / height, law, height - before])
+        groups.setdefault((m["material"], m["dilatancy"], law), []).append(rows[-1])
     folder = os.path.join(results, "ex2")
     write_csv(os.path.join(folder, "deposits.csv"),
-              ["material", "dilatancy", "aspect", "L0_m", "H0_m", "L_m", "H_m", "runout_ratio", "height_ratio"], rows)
-    exps, ok, fits = [], True, {}
+              ["material", "dilatancy", "aspect", "L0_m", "H0_m", "L_m", "H_m", "runout_ratio", "height_ratio",
+               "stress_law", "H_change_last_0.25s_m"], rows)
+    ok = check_ex2_rest(rows)
+    exps, fits = [], {}
     tol = QUICK_TOLERANCE if quick else FULL_TOLERANCE
-    for (m, d), g in sorted(groups.items()):
+    for (m, d, law), g in sorted(groups.items(), key=lambda kv: (kv[0][2] != "viscous", kv[0])):
         g = [r for r in g if r[2] >= 1]
         if len(g) < 2:
             continue
         a1, l1 = fit_loglog([r[2] for r in g], [r[8] for r in g])
         a2, l2 = fit_loglog([r[2] for r in g], [r[7] for r in g])
-        fits[(m, d)] = (a1, l1, a2, l2)
-        exps.append([m, d, round(a1, 4), round(a2, 4), len(g)])
+        fits[(m, d, law)] = (a1, l1, a2, l2)
+        exps.append([m, d, round(a1, 4), round(a2, 4), len(g), law])
         p1, p2 = PAPER_EXPONENTS[(m, d)]
         good = abs(a1 - p1) <= tol and abs(a2 - p2) <= tol
         ok &= good
-        print(f"ex2 {m} dilatancy {d}: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} (paper {p2}), "
-              f"{len(g)} points, tolerance {tol}: {'ok' if good else 'FAILS'}")
-    write_csv(os.path.join(folder, "exponents.csv"), ["material", "dilatancy", "alpha1", "alpha2", "n_points"], exps)
+        print(f"ex2 {m} dilatancy {d}, {law} law: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} "
+              f"(paper {p2}), {len(g)} points, tolerance {tol}: {'ok' if good else 'FAILS'}")
+    write_csv(os.path.join(folder, "exponents.csv"),
+              ["material", "dilatancy", "alpha1", "alpha2", "n_points", "stress_law"], exps)
     pts = {k: [(r[2], r[7], r[8]) for r in g] for k, g in groups.items()}
     report_figures("ex2", figs.ex2_figures(talus, folder, pts, fits, PAPER_EXPONENTS))
+    return ok
+
+
+def check_ex2_rest(rows):
+    """Prints the height change over the last REST_WINDOW of every Ex. 2
+    run (rows of report_ex2) and checks that the elastoplastic deposits are
+    at rest: a change below half a spacing, the resolution of the height
+    rule. The viscous law's deposits creep (printed, not checked)."""
+    ok = True
+    for law in ("viscous", "elastoplastic"):
+        rr = [r for r in rows if r[9] == law]
+        if not rr:
+            continue
+        spacing = {r[0]: 0.01 if r[0] == "grit" else 0.005 for r in rr}
+        worst = max(rr, key=lambda r: abs(r[10]) / spacing[r[0]])
+        rel = abs(worst[10]) / spacing[worst[0]]
+        line = (f"ex2 {law} law: height change over the last {REST_WINDOW} s at most {rel:.2f} dx "
+                f"({worst[0]} a = {worst[2]:g}, dilatancy {worst[1]}: {1000 * worst[10]:+.1f} mm)")
+        if law == "elastoplastic":
+            good = rel < 0.5
+            ok &= good
+            line += f", need < 0.5 dx: {'ok' if good else 'FAILS'}"
+        print(line)
     return ok
 
 
@@ -371,11 +448,16 @@ def report_param(results, talus):
 EX3_COMMON_TIME = 0.6
 
 
-def runout_at(talus, dump, t, dx=0.01):
-    """(time, runout) of the dump frame nearest time t."""
+def deposit_at(talus, dump, t, dx=0.01):
+    """`talus analyze deposit` of the dump frame nearest time t."""
     times = talus.analyze_json("stop", dump, "--speed", "max", "--trim", "0")["times_s"]
     frame = min(range(len(times)), key=lambda k: abs(times[k] - t))
-    d = talus.analyze_json("deposit", dump, "--dx", f"{dx}", "--frame", str(frame))
+    return talus.analyze_json("deposit", dump, "--dx", f"{dx}", "--frame", str(frame))
+
+
+def runout_at(talus, dump, t, dx=0.01):
+    """(time, runout) of the dump frame nearest time t."""
+    d = deposit_at(talus, dump, t, dx)
     return d["time_s"], d["runout_m"]
 
 
@@ -442,8 +524,7 @@ def report_ex1(results, quick, talus):
         theta, dil, dump = r["meta"]["theta"], ex1_group(r["meta"]), dump_of(results, r)
         cases.append((r["case"], theta, dil, dump, s))
         t_end, vx_end = s[-1][0], s[-1][1]
-        late = [v for t, v, _ in s if t >= t_end - 5]
-        change = (max(late) - min(late)) / abs(vx_end) if vx_end else 0.0
+        change, spread = late_change([(t, v) for t, v, _ in s if t >= t_end - 5])
         # Acceleration over the last quarter of the run.
         q = [row for row in s if row[0] >= 0.75 * t_end]
         accel = (q[-1][1] - q[0][1]) / (q[-1][0] - q[0][0]) if len(q) > 1 and q[-1][0] > q[0][0] else 0.0
@@ -456,25 +537,26 @@ def report_ex1(results, quick, talus):
             state = "accelerating"
         else:
             state = "moving"
-        rows.append([theta, dil, t_end, vx_end, vmax, change, accel, state])
+        rows.append([theta, dil, t_end, vx_end, vmax, change, accel, state, spread])
         print(f"ex1 theta {theta} dilatancy {dil.replace('_ep', ', elastoplastic')}: mean vx {vx_end:.4g} m/s, max |v| {vmax:.3g} m/s at "
-              f"t = {t_end:g} s, change over the last {min(5, t_end):.3g} s {change * 100:.2f} %, "
+              f"t = {t_end:g} s, change over the last {min(5, t_end):.3g} s {change * 100:.2f} % "
+              f"(range of the rows {spread * 100:.2f} %), "
               f"late acceleration {accel:.3g} m/s^2: {state}")
         want = expected_state(theta, quick)
         if want:
-            passed, word = gate(f"ex1 state {theta}{law_suffix(dil)}", state in want)
+            passed, word = gate(f"ex1 state {theta}{check_suffix(dil)}", state in want)
             ok &= passed
             print(f"  expected {' or '.join(want)} at {theta} deg: {word}")
     folder = os.path.join(results, "ex1")
     write_csv(os.path.join(folder, "states.csv"),
               ["theta_deg", "dilatancy", "t_end_s", "mean_vx_m_s", "max_speed_m_s", "late_change",
-               "late_accel_m_s2", "state"], rows)
+               "late_accel_m_s2", "state", "late_range"], rows)
     made, stress = figs.ex1_figures(talus, folder, cases, 1.0 if quick else 5.0)
     tol = QUICK_SIGMA_TOLERANCE if quick else SIGMA_TOLERANCE
     for name, (theta, bins, nframes) in stress.items():
         worst = sigma_deviation(theta, bins)
         good = worst is not None and worst < tol
-        passed, word = gate(f"ex1 sigma {theta}{law_suffix(name)}", good)
+        passed, word = gate(f"ex1 sigma {theta}{check_suffix(name)}", good)
         ok &= passed
         print(f"ex1 {name}: mean sigma_zz over {nframes} frames off rho0 g cos(theta) (h - z) by at most "
               f"{100 * (worst or 0):.2f} % between 2 dx and h - 2 dx (need < {100 * tol:g} %): {word}")
@@ -482,10 +564,33 @@ def report_ex1(results, quick, talus):
     return ok
 
 
+def late_change(rows):
+    """(change, range) of mean v_x over the thermo rows [(t, v_x)] of the
+    last 5 s, both relative to the mean: the change is the least-squares
+    trend times the window (what "changes by less than 1 %" measures, with
+    the row-to-row scatter of a steady flow averaged out), the range is
+    max - min (that scatter included)."""
+    if len(rows) < 2:
+        return 0.0, 0.0
+    ts, vs = [t for t, _ in rows], [v for _, v in rows]
+    mt, mv = sum(ts) / len(ts), sum(vs) / len(vs)
+    stt = sum((t - mt) ** 2 for t in ts)
+    if mv == 0 or stt == 0:
+        return 0.0, 0.0
+    slope = sum((t - mt) * (v - mv) for t, v in rows) / stt
+    return abs(slope) * (ts[-1] - ts[0]) / abs(mv), (max(vs) - min(vs)) / abs(mv)
+
+
 def law_suffix(label):
-    """' elastoplastic' for a case name or group of the elastoplastic law
-    (its checks are not the known-open ones of the paper's law)."""
-    return " elastoplastic" if label.endswith("_ep") else ""
+    """'_ep' for the elastoplastic law ('elastoplastic' or a group or case
+    name ending in '_ep'), '' for the paper's viscous law."""
+    return "_ep" if label == "elastoplastic" or label.endswith("_ep") else ""
+
+
+def check_suffix(label):
+    """' elastoplastic' in the check names of the elastoplastic law (its
+    checks are not the known-open ones of the paper's law)."""
+    return " elastoplastic" if law_suffix(label) else ""
 
 
 def expected_state(theta, quick):
@@ -525,7 +630,11 @@ def main():
     ap.add_argument("--fine", action="store_true")
     ap.add_argument("--only", choices=["ex1", "ex2", "ex3", "param"])
     ap.add_argument("--nt", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="cases run at the same time (each with --nt threads; default: the cores divided among them)")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--cases", metavar="REGEX", default=None,
+                    help="run only the cases whose study/name matches REGEX (the reports cover every finished case)")
     ap.add_argument("--results", default=None)
     ap.add_argument("--copy-figures", metavar="DIR", default=None,
                     help="copy every PNG figure to DIR/<study>_<name>.png (docs/figures/paper-quick)")
@@ -534,7 +643,8 @@ def main():
     results = a.results or os.path.join(ROOT, "results", "paper" + ("-quick" if a.quick else ""))
     studies = {"ex1": ex1_cases(a.quick), "ex2": ex2_cases(a.quick),
                "param": param_cases(a.quick, a.fine), "ex3": ex3_cases(a.quick)}
-    cases = [c for s, cs in studies.items() if a.only in (None, s) for c in cs]
+    cases = [c for s, cs in studies.items() if a.only in (None, s) for c in cs
+             if a.cases is None or re.search(a.cases, f"{c.study}/{c.name}")]
     todo = [c for c in cases if not c.done(results)]
     if a.list:
         for c in cases:
@@ -543,16 +653,7 @@ def main():
     if not a.quick and todo:
         print(f"reproduce-paper: {len(todo)} of {len(cases)} cases to run; the full set takes hours "
               f"on 2 cores (use --quick for the reduced set). Results in {results}")
-    t0, weight_done = time.time(), 0.0
-    weight_all = sum(c.weight for c in todo)
-    for k, c in enumerate(todo, 1):
-        eta = ""
-        if weight_done > 0:
-            rate = (time.time() - t0) / weight_done
-            eta = f", ETA {int(rate * (weight_all - weight_done) // 60)} min"
-        print(f"[{k}/{len(todo)}] {c.study}/{c.name}{eta}", flush=True)
-        run_case(c, a.talus, results, a.nt)
-        weight_done += c.weight
+    run_all(todo, a.talus, results, a.nt, a.jobs)
     ok = True
     for s in studies:
         if a.only in (None, s):
