@@ -142,11 +142,11 @@ def ex2_cases(quick):
 # Its deposits come to rest (rms speed of the loaded grains ~1e-3 m/s)
 # while the front's unloaded grains still slide, so the loaded-grain stop
 # rule fires during the flow (a = 2: at 0.54 s, runout 0.30 m, 0.33 m at
-# rest): the runs go to a fixed 1.5 s instead. Grit and glass heights
-# change by less than 1 mm after 0.75 s (docs/validation.md).
+# rest): the runs go to a fixed 1.5 s instead. Their heights change by at
+# most 0.6 mm (grit) over the last 0.25 s (docs/validation.md).
+EX2_ELASTOPLASTIC = {"stress_law": "elastoplastic", "hourglass": "0.03", "vstop": "0", "tend": "1.5"}
 # Window of the at-rest check of the Ex. 2 deposits, s.
 REST_WINDOW = 0.25
-EX2_ELASTOPLASTIC = {"stress_law": "elastoplastic", "hourglass": "0.03", "vstop": "0", "tend": "1.5"}
 
 
 def param_cases(quick, fine):
