@@ -28,13 +28,14 @@
 //! # Crash safety and the valid frame count
 //! [`H5mdWriter::append_frame`] extends and writes every `value` dataset
 //! first, then `time`, then `step`, and only then flushes the file
-//! (`H5Fflush`). The number of valid frames is the length of
-//! `position/step` ([`H5mdReader::frame_count`]). HDF5 keeps a frame's
+//! (`H5Fflush`). The number of valid frames is the smallest length of
+//! `position/step` and the `value` datasets ([`H5mdReader::frame_count`]). HDF5 keeps a frame's
 //! metadata in memory until the flush, so a kill between two flushes leaves
 //! the file as the last flush wrote it; should metadata reach the disk
-//! early (cache eviction, or a kill during the flush), some `value`
-//! datasets can be one frame longer than `step`, and readers must ignore
-//! that frame. The file is created with HDF5's "no free-space reuse"
+//! early (cache eviction, or a kill during the flush), the datasets of the
+//! unflushed frame can be on disk in any order: some `value` one frame
+//! longer than `step`, or `step` one frame longer than some `value`. The
+//! reader counts only the frames that `step` and every `value` hold. The file is created with HDF5's "no free-space reuse"
 //! strategy, so the allocations of later frames never overwrite what a
 //! flush wrote. Not covered: a kill in the middle of `H5Fflush` itself
 //! (HDF5 1.10 has no journal) and a power loss (there is no `fsync`).
@@ -1055,6 +1056,31 @@ fn remove_stale(xmf: &Path) -> Result<(), String> {
     }
 }
 
+/// The frames every time-dependent element of `group` holds: the smallest
+/// of the length of `position/step` and the frame extent of each element's
+/// `value` (also those under `box`). The writer extends `step` last, but a
+/// run killed between two flushes can leave the metadata of its last,
+/// unflushed frame on disk in any order (HDF5 evicts cached metadata
+/// early), so `step` may be a frame longer than some `value`, or shorter.
+fn complete_frames(group: &Group) -> hdf5::Result<usize> {
+    let mut frames = group.dataset("position/step")?.shape()[0];
+    for parent in [Some(group.clone()), group.group("box").ok()]
+        .into_iter()
+        .flatten()
+    {
+        for name in parent.member_names()? {
+            let Ok(element) = parent.group(&name) else {
+                continue;
+            };
+            if element.link_exists("step") && element.link_exists("value") {
+                let shape = element.dataset("value")?.shape();
+                frames = frames.min(shape.first().copied().unwrap_or(0));
+            }
+        }
+    }
+    Ok(frames)
+}
+
 /// Reads back files written by [`H5mdWriter`] (or any H5MD file with
 /// time-dependent elements sharing `position`'s clock).
 pub struct H5mdReader {
@@ -1077,7 +1103,7 @@ impl H5mdReader {
         let group = file
             .group(&format!("particles/{group_name}"))
             .map_err(ctx)?;
-        let frames = group.dataset("position/step").map_err(ctx)?.shape()[0];
+        let frames = complete_frames(&group).map_err(ctx)?;
         Ok(H5mdReader {
             group,
             frames,
@@ -1085,8 +1111,8 @@ impl H5mdReader {
         })
     }
 
-    /// Number of valid frames: the length of `position/step`, which the
-    /// writer extends last (a longer `value` holds a half-written frame).
+    /// Number of valid frames: those that `position/step` and every
+    /// time-dependent `value` of the group hold (see [`complete_frames`]).
     pub fn frame_count(&self) -> usize {
         self.frames
     }
@@ -1880,6 +1906,31 @@ mod tests {
         if let Some(parsed) = check_sidecar(&path, false) {
             assert_eq!(parsed.frames, 2);
         }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn frame_missing_from_one_value_is_not_counted() {
+        let _serial = serial();
+        let dir = scratch("short");
+        let path = dir.join("short.h5");
+        write_frames(&path, 3, 3);
+        // Simulate a kill after the metadata of `step` for frame 2 reached
+        // the disk but that of one `value` did not (HDF5 evicts cached
+        // metadata in any order): shrink `rho/value` back to two frames.
+        {
+            let file = File::open_rw(&path).expect("open rw");
+            let ds = file.dataset("particles/all/rho/value").expect("rho");
+            let mut shape = ds.shape();
+            shape[0] = 2;
+            ds.resize(shape).expect("shrink");
+        }
+        let reader = H5mdReader::open(&path, "all").expect("reader");
+        assert_eq!(reader.frame_count(), 2);
+        assert_eq!(reader.steps().expect("steps").len(), 2);
+        assert!(reader.read_f64("rho", 2).is_err());
+        assert!(reader.read_f64("position", 2).is_err());
+        assert!(reader.read_f64("rho", 1).is_ok());
         std::fs::remove_dir_all(&dir).ok();
     }
 
