@@ -651,8 +651,8 @@ def main():
             print(f"{c.study}/{c.name}: {'done' if c.done(results) else 'to run'}")
         return 0
     if not a.quick and todo:
-        print(f"reproduce-paper: {len(todo)} of {len(cases)} cases to run; the full set takes hours "
-              f"on 2 cores (use --quick for the reduced set). Results in {results}")
+        whole = "" if a.only or a.cases else "; the full set takes hours on 2 cores (use --quick for the reduced set)"
+        print(f"reproduce-paper: {len(todo)} of {len(cases)} cases to run{whole}. Results in {results}")
     run_all(todo, a.talus, results, a.nt, a.jobs)
     ok = True
     for s in studies:
