@@ -147,6 +147,9 @@ def ex2_cases(quick):
 EX2_ELASTOPLASTIC = {"stress_law": "elastoplastic", "hourglass": "0.03", "vstop": "0", "tend": "1.5"}
 # Window of the at-rest check of the Ex. 2 deposits, s.
 REST_WINDOW = 0.25
+# in.column_collapse's defaults per material (Table 2): spacing and L0, m.
+EX2_DX = {"grit": 0.01, "glass": 0.005}
+EX2_L0 = {"grit": 0.09, "glass": 0.025}
 
 
 def param_cases(quick, fine):
@@ -340,13 +343,13 @@ def report_ex2(results, quick, talus):
     rows, groups = [], {}
     for r in rs:
         m, d = r["meta"], r["deposit"]
-        L0 = 0.09 if m["material"] == "grit" else 0.025
+        L0 = EX2_L0[m["material"]]
         H0 = m["aspect"] * L0
         runout, height = d["runout_m"], d["height_m"]
         law = m.get("law", "viscous")
         # Settling: the height change over the last REST_WINDOW of the run.
-        dx = 0.01 if m["material"] == "grit" else 0.005
-        before = deposit_at(talus, dump_of(results, r), d["time_s"] - REST_WINDOW, dx)["height_m"]
+        before = deposit_at(talus, dump_of(results, r), d["time_s"] - REST_WINDOW,
+                            EX2_DX[m["material"]])["height_m"]
         rows.append([m["material"], m["dilatancy"], m["aspect"], L0, H0, runout, height,
                      (runout - L0) / L0, H0 / height, law, height - before])
         groups.setdefault((m["material"], m["dilatancy"], law), []).append(rows[-1])
@@ -387,9 +390,8 @@ def check_ex2_rest(rows):
         rr = [r for r in rows if r[9] == law]
         if not rr:
             continue
-        spacing = {r[0]: 0.01 if r[0] == "grit" else 0.005 for r in rr}
-        worst = max(rr, key=lambda r: abs(r[10]) / spacing[r[0]])
-        rel = abs(worst[10]) / spacing[worst[0]]
+        worst = max(rr, key=lambda r: abs(r[10]) / EX2_DX[r[0]])
+        rel = abs(worst[10]) / EX2_DX[worst[0]]
         line = (f"ex2 {law} law: height change over the last {REST_WINDOW} s at most {rel:.2f} dx "
                 f"({worst[0]} a = {worst[2]:g}, dilatancy {worst[1]}: {1000 * worst[10]:+.1f} mm)")
         if law == "elastoplastic":

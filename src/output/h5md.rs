@@ -1877,6 +1877,18 @@ mod tests {
         std::fs::remove_dir_all(&dir).ok();
     }
 
+    /// Resizes the datasets `names` of group `all` in `path` to `frames`
+    /// frames, as a kill can leave them.
+    fn set_frame_count(path: &Path, names: &[&str], frames: usize) {
+        let file = File::open_rw(path).expect("open rw");
+        for name in names {
+            let ds = file.dataset(&format!("particles/all/{name}")).expect(name);
+            let mut shape = ds.shape();
+            shape[0] = frames;
+            ds.resize(shape).expect("resize");
+        }
+    }
+
     #[test]
     fn half_written_frame_is_not_counted() {
         let _serial = serial();
@@ -1885,18 +1897,7 @@ mod tests {
         write_frames(&path, 2, 3);
         // Simulate a kill after the value datasets of frame 2 were extended
         // and written but before `step`: grow two of them by one frame.
-        {
-            let file = File::open_rw(&path).expect("open rw");
-            for name in ["position", "rho"] {
-                let ds = file
-                    .dataset(&format!("particles/all/{name}/value"))
-                    .expect(name);
-                grow(&ds, 2).expect("grow");
-            }
-            file.dataset("particles/all/position/time")
-                .and_then(|ds| grow(&ds, 2))
-                .expect("time grows before step");
-        }
+        set_frame_count(&path, &["position/value", "rho/value", "position/time"], 3);
         let reader = H5mdReader::open(&path, "all").expect("reader");
         assert_eq!(reader.frame_count(), 2);
         assert_eq!(reader.times().expect("times"), [0.0, 0.125]);
@@ -1918,13 +1919,7 @@ mod tests {
         // Simulate a kill after the metadata of `step` for frame 2 reached
         // the disk but that of one `value` did not (HDF5 evicts cached
         // metadata in any order): shrink `rho/value` back to two frames.
-        {
-            let file = File::open_rw(&path).expect("open rw");
-            let ds = file.dataset("particles/all/rho/value").expect("rho");
-            let mut shape = ds.shape();
-            shape[0] = 2;
-            ds.resize(shape).expect("shrink");
-        }
+        set_frame_count(&path, &["rho/value"], 2);
         let reader = H5mdReader::open(&path, "all").expect("reader");
         assert_eq!(reader.frame_count(), 2);
         assert_eq!(reader.steps().expect("steps").len(), 2);
