@@ -28,14 +28,20 @@
 //! # Crash safety and the valid frame count
 //! [`H5mdWriter::append_frame`] extends and writes every `value` dataset
 //! first, then `time`, then `step`, and only then flushes the file
-//! (`H5Fflush`). The number of valid frames is the smallest length of
-//! `position/step` and the `value` datasets ([`H5mdReader::frame_count`]). HDF5 keeps a frame's
+//! (`H5Fflush`). After that flush it sets the particle group's attribute
+//! [`FLUSHED_FRAMES`] to the number of frames on disk and flushes again.
+//! The number of valid frames is the smallest of that attribute (when the
+//! file has it) and the lengths of `position/step` and the `value` datasets
+//! ([`H5mdReader::frame_count`]). HDF5 keeps a frame's
 //! metadata in memory until the flush, so a kill between two flushes leaves
 //! the file as the last flush wrote it; should metadata reach the disk
 //! early (cache eviction, or a kill during the flush), the datasets of the
 //! unflushed frame can be on disk in any order: some `value` one frame
 //! longer than `step`, or `step` one frame longer than some `value`. The
-//! reader counts only the frames that `step` and every `value` hold. The file is created with HDF5's "no free-space reuse"
+//! reader counts only the frames that `step` and every `value` hold. The
+//! extents alone do not prove that a frame's data chunks reached the disk
+//! (an unflushed chunk reads as fill values); the attribute does, since it
+//! is written only once the flush of the frame's data has returned. The file is created with HDF5's "no free-space reuse"
 //! strategy, so the allocations of later frames never overwrite what a
 //! flush wrote. Not covered: a kill in the middle of `H5Fflush` itself
 //! (HDF5 1.10 has no journal) and a power loss (there is no `fsync`).
@@ -63,7 +69,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use hdf5::types::{FixedUnicode, TypeDescriptor};
-use hdf5::{Dataset, Extent, File, Group, H5Type, Location};
+use hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
 use nalgebra::{Matrix3, Vector3};
 
 use super::xdmf::{self, XdmfField, XdmfNumber, XdmfSeries};
@@ -82,6 +88,11 @@ const READ_CACHE_BYTES: usize = 16 << 20;
 
 /// Longest string attribute accepted (bytes).
 const MAX_STRING: usize = 1024;
+
+/// Attribute of `/particles/<group>`: the frames whose data a completed
+/// `H5Fflush` wrote (u64). Readers count no frame beyond it; a file
+/// without it (another writer) is counted by its extents alone.
+pub const FLUSHED_FRAMES: &str = "talus_flushed_frames";
 
 /// The `id` of a padding row: a particle that does not exist in a frame.
 pub const PAD_ID: i64 = -1;
@@ -312,6 +323,8 @@ struct Layout {
     /// `box/edges/value` and `box/offset/value` of a time-dependent box.
     box_values: Option<(Dataset, Dataset)>,
     extras: Vec<Dataset>,
+    /// The group's [`FLUSHED_FRAMES`] attribute.
+    flushed: Attribute,
     series: XdmfSeries,
 }
 
@@ -454,7 +467,12 @@ impl H5mdWriter {
         }
         let n = self.frames;
         let written = self.layout.as_ref().map_or(Ok(()), |layout| {
-            write_frame(layout, frame, &species, n).and_then(|()| self.file.flush())
+            // The count goes out in a second flush, so that it never names
+            // a frame whose data the first one has not written.
+            write_frame(layout, frame, &species, n)
+                .and_then(|()| self.file.flush())
+                .and_then(|()| layout.flushed.write_scalar(&(n as u64 + 1)))
+                .and_then(|()| self.file.flush())
         });
         if let Err(e) = written {
             let step = frame.step;
@@ -590,6 +608,8 @@ impl H5mdWriter {
             .map(|e| el.element::<f64>(e.name, &e.data.kind().per_atom(d), e.unit))
             .collect::<hdf5::Result<Vec<_>>>()?;
         let box_values = self.create_box(&el, frame, &units.length)?;
+        let flushed = group.new_attr::<u64>().create(FLUSHED_FRAMES)?;
+        flushed.write_scalar(&0u64)?;
         Ok(Layout {
             fixed_box: self.options.fixed_box.then_some(frame.sim_box),
             step,
@@ -602,6 +622,7 @@ impl H5mdWriter {
             id,
             box_values,
             extras,
+            flushed,
             series: XdmfSeries {
                 h5_name: self.h5_name.clone(),
                 n_atoms: n,
@@ -1081,6 +1102,16 @@ fn complete_frames(group: &Group) -> hdf5::Result<usize> {
     Ok(frames)
 }
 
+/// The group's [`FLUSHED_FRAMES`] attribute, or no bound where the file
+/// has none.
+fn flushed_frames(group: &Group) -> hdf5::Result<usize> {
+    if !group.attr_names()?.iter().any(|n| n == FLUSHED_FRAMES) {
+        return Ok(usize::MAX);
+    }
+    let frames = group.attr(FLUSHED_FRAMES)?.read_scalar::<u64>()?;
+    Ok(usize::try_from(frames).unwrap_or(usize::MAX))
+}
+
 /// Reads back files written by [`H5mdWriter`] (or any H5MD file with
 /// time-dependent elements sharing `position`'s clock).
 pub struct H5mdReader {
@@ -1103,7 +1134,9 @@ impl H5mdReader {
         let group = file
             .group(&format!("particles/{group_name}"))
             .map_err(ctx)?;
-        let frames = complete_frames(&group).map_err(ctx)?;
+        let frames = complete_frames(&group)
+            .and_then(|frames| Ok(frames.min(flushed_frames(&group)?)))
+            .map_err(ctx)?;
         Ok(H5mdReader {
             group,
             frames,
@@ -1112,7 +1145,8 @@ impl H5mdReader {
     }
 
     /// Number of valid frames: those that `position/step` and every
-    /// time-dependent `value` of the group hold (see [`complete_frames`]).
+    /// time-dependent `value` of the group hold (see [`complete_frames`]),
+    /// and at most the group's [`FLUSHED_FRAMES`].
     pub fn frame_count(&self) -> usize {
         self.frames
     }
@@ -1889,12 +1923,56 @@ mod tests {
         }
     }
 
+    /// Deletes the [`FLUSHED_FRAMES`] attribute of group `all`, as in a
+    /// file of another H5MD writer: the reader then counts by extents.
+    fn forget_flushed_frames(path: &Path) {
+        let file = File::open_rw(path).expect("open rw");
+        let group = file.group("particles/all").expect("group");
+        group.delete_attr(FLUSHED_FRAMES).expect("delete attribute");
+    }
+
+    fn flushed_frames_of(path: &Path) -> u64 {
+        let file = File::open(path).expect("open");
+        let group = file.group("particles/all").expect("group");
+        let attr = group.attr(FLUSHED_FRAMES).expect("attribute");
+        attr.read_scalar::<u64>().expect("u64")
+    }
+
+    #[test]
+    fn flushed_frame_count_bounds_the_valid_frames() {
+        let _serial = serial();
+        let dir = scratch("flushed");
+        let path = dir.join("flushed.h5");
+        write_frames(&path, 3, 3);
+        assert_eq!(flushed_frames_of(&path), 3);
+        // Simulate a kill after frame 2's extents reached the disk but
+        // before the flush of its data returned: every extent says 3
+        // frames, the attribute still 2.
+        {
+            let file = File::open_rw(&path).expect("open rw");
+            let group = file.group("particles/all").expect("group");
+            let attr = group.attr(FLUSHED_FRAMES).expect("attribute");
+            attr.write_scalar(&2u64).expect("write");
+        }
+        let reader = H5mdReader::open(&path, "all").expect("reader");
+        assert_eq!(reader.frame_count(), 2);
+        assert_eq!(reader.steps().expect("steps").len(), 2);
+        assert!(reader.read_f64("rho", 2).is_err());
+        drop(reader);
+        // Without the attribute the same file has its 3 frames.
+        forget_flushed_frames(&path);
+        let reader = H5mdReader::open(&path, "all").expect("reader");
+        assert_eq!(reader.frame_count(), 3);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     #[test]
     fn half_written_frame_is_not_counted() {
         let _serial = serial();
         let dir = scratch("half");
         let path = dir.join("half.h5");
         write_frames(&path, 2, 3);
+        forget_flushed_frames(&path);
         // Simulate a kill after the value datasets of frame 2 were extended
         // and written but before `step`: grow two of them by one frame.
         set_frame_count(&path, &["position/value", "rho/value", "position/time"], 3);
@@ -1916,6 +1994,7 @@ mod tests {
         let dir = scratch("short");
         let path = dir.join("short.h5");
         write_frames(&path, 3, 3);
+        forget_flushed_frames(&path);
         // Simulate a kill after the metadata of `step` for frame 2 reached
         // the disk but that of one `value` did not (HDF5 evicts cached
         // metadata in any order): shrink `rho/value` back to two frames.
