@@ -65,13 +65,16 @@ def log_samples(lo, hi, n=24):
 
 # --- Ex. 2: scaling ---------------------------------------------------------
 
-def ex2_figures(talus, folder, groups, fits, paper):
+def ex2_figures(talus, folder, groups, fits, paper, default_dx):
     """Log-log (L - L0)/L0 and H0/H against a, one pair of figures per
-    material and stress law (`runout_grit.svg`, `runout_grit_ep.svg`, ...).
+    material, stress law and spacing (`runout_grit.svg`, `runout_grit_ep.svg`,
+    `runout_glass_ep_dx0.0025.svg`, ...; the spacing is named where it is
+    not the material's default).
 
-    groups: {(material, dilatancy, law): [(a, runout_ratio, height_ratio)]};
-    fits: {(material, dilatancy, law): (alpha1, lambda1, alpha2, lambda2)}
-    (a >= 1); paper: {(material, dilatancy): (alpha1, alpha2)}. The paper
+    groups: {(material, dilatancy, law, dx): [(a, runout_ratio, height_ratio)]};
+    fits: {(material, dilatancy, law, dx): (alpha1, lambda1, alpha2, lambda2)}
+    (a >= 1); paper: {(material, dilatancy): (alpha1, alpha2)};
+    default_dx: {material: dx}, dx as written in deposits.csv. The paper
     gives only the exponents, so its lines are drawn through our fit at the
     geometric mean of the fitted aspect ratios.
     """
@@ -79,13 +82,15 @@ def ex2_figures(talus, folder, groups, fits, paper):
     curves, made = [], []
     a_all = [a for g in groups.values() for a, _, _ in g]
     a_lo, a_hi = min(a_all), max(a_all)
-    for (m, d, law), (al1, la1, al2, la2) in fits.items():
-        used = [a for a, _, _ in groups[(m, d, law)] if a >= 1]
+    for key, (al1, la1, al2, la2) in fits.items():
+        m, d = key[:2]
+        curve = "_".join(key)
+        used = [a for a, _, _ in groups[key] if a >= 1]
         gm = math.exp(sum(math.log(a) for a in used) / len(used))
         p1, p2 = paper[(m, d)]
         for a in log_samples(1.0, max(used)):
-            curves.append([f"fit_{m}_{d}_{law}", a, la2 * a ** al2, la1 * a ** al1])
-            curves.append([f"paper_{m}_{d}_{law}", a, la2 * gm ** al2 * (a / gm) ** p2,
+            curves.append([f"fit_{curve}", a, la2 * a ** al2, la1 * a ** al1])
+            curves.append([f"paper_{curve}", a, la2 * gm ** al2 * (a / gm) ** p2,
                            la1 * gm ** al1 * (a / gm) ** p1])
     for a in log_samples(a_lo, max(a_hi, 3.2), 40):
         runout = math.nan
@@ -97,25 +102,28 @@ def ex2_figures(talus, folder, groups, fits, paper):
     write_csv(lines, ["curve", "aspect", "runout_ratio", "height_ratio"],
               [[c, f"{a:.6g}", "" if math.isnan(r) else f"{r:.6g}", "" if math.isnan(h) else f"{h:.6g}"]
                for c, a, r, h in curves])
-    for m, law in sorted({(m, law) for m, _, law in groups}):
-        suffix, law_words = ("_ep", ", elastoplastic law") if law == "elastoplastic" else ("", "")
+    for m, law, dx in sorted({(m, law, dx) for m, _, law, dx in groups}):
+        suffix, words = ("_ep", ", elastoplastic law") if law == "elastoplastic" else ("", "")
+        if dx != default_dx[m]:
+            suffix, words = f"{suffix}_dx{dx}", f"{words}, dx = {dx} m"
         for col, name, ylabel, ai in (("runout_ratio", "runout", "(L - L0)/L0", 1),
                                       ("height_ratio", "height", "H0/H", 0)):
             series = []
-            for d in sorted(d for mm, d, ll in groups if (mm, ll) == (m, law)):
+            for key in sorted(k for k in groups if (k[0], k[2], k[3]) == (m, law, dx)):
+                d = key[1]
                 series.append({"csv": data, "x": "aspect", "y": col, "mark": "markers",
-                               "where": [f"material={m}", f"dilatancy={d}", f"stress_law={law}"],
+                               "where": [f"material={m}", f"dilatancy={d}", f"stress_law={law}", f"dx_m={dx}"],
                                "label": f"talus, dilatancy {d}"})
-                if (m, d, law) in fits:
-                    ours = fits[(m, d, law)][2 if ai else 0]
-                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=fit_{m}_{d}_{law}"],
+                if key in fits:
+                    ours = fits[key][2 if ai else 0]
+                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=fit_{'_'.join(key)}"],
                                    "label": f"fit a>=1: {ours:.2f}"})
-                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=paper_{m}_{d}_{law}"],
+                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=paper_{'_'.join(key)}"],
                                    "label": f"paper SPH: {paper[(m, d)][ai]}"})
             lube = "Lube: 1.2a, 1.9a^(2/3)" if ai else "Lube: a^0.6"
             series.append({"csv": lines, "x": "aspect", "y": col, "where": ["curve=lube"], "label": lube})
             out = os.path.join(folder, f"{name}_{m}{suffix}.svg")
-            made.append(talus.plot(out, f"Ex. 2, {m}{law_words}: {ylabel} against a", "a = H0/L0", ylabel,
+            made.append(talus.plot(out, f"Ex. 2, {m}{words}: {ylabel} against a", "a = H0/L0", ylabel,
                                    series, log_x=True, log_y=True))
     return made
 

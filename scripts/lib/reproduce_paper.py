@@ -9,7 +9,6 @@ each study writes its tables (CSV) and figures (SVG) and prints its checks.
 """
 import argparse
 import concurrent.futures
-import csv
 import json
 import math
 import os
@@ -120,10 +119,7 @@ def ex2_cases(quick):
         sets = {("grit", "no"): [1, 2, 3]}
         extra = {"width": "0.04"}
     else:
-        grit = [0.5, 1, 2, 3, 4, 6, 8, 10]
-        glass = [0.5, 1, 1.6, 2, 2.4, 2.8, 3.2]
-        sets = {(m, d): (grit if m == "grit" else glass)
-                for m in ("grit", "glass") for d in ("no", "yes")}
+        sets = {(m, d): EX2_ASPECTS[m] for m in ("grit", "glass") for d in ("no", "yes")}
         extra = {}
     out = []
     # Quick: the elastoplastic columns to 1 s (their heights are at rest
@@ -135,6 +131,15 @@ def ex2_cases(quick):
                 v = {"material": m, "aspect": fmt(a), "dilatancy": d, **extra, **law_vars}
                 out.append(Case("ex2", f"{m}_a{fmt(a)}_dil{d}{law_suffix(law)}", "in.column_collapse", v,
                                 weight=a ** 1.5, meta={"material": m, "aspect": a, "dilatancy": d, "law": law}))
+    # Full set: the glass columns again at half the spacing (elastoplastic
+    # law), in a narrower periodic slot to keep the cost at 8x, not 16x.
+    for d in ([] if quick else ["no", "yes"]):
+        for a in EX2_ASPECTS["glass"]:
+            v = {"material": "glass", "aspect": fmt(a), "dilatancy": d, "dx": fmt(EX2_GLASS_FINE_DX),
+                 "width": fmt(EX2_GLASS_FINE_WIDTH), **EX2_ELASTOPLASTIC}
+            out.append(Case("ex2", f"glass_a{fmt(a)}_dil{d}_ep_dx{fmt(EX2_GLASS_FINE_DX)}", "in.column_collapse", v,
+                            weight=8 * a ** 1.5, meta={"material": "glass", "aspect": a, "dilatancy": d,
+                                                      "law": "elastoplastic", "dx": EX2_GLASS_FINE_DX}))
     return out
 
 
@@ -150,6 +155,14 @@ REST_WINDOW = 0.25
 # in.column_collapse's defaults per material (Table 2): spacing and L0, m.
 EX2_DX = {"grit": 0.01, "glass": 0.005}
 EX2_L0 = {"grit": 0.09, "glass": 0.025}
+EX2_ASPECTS = {"grit": [0.5, 1, 2, 3, 4, 6, 8, 10], "glass": [0.5, 1, 1.6, 2, 2.4, 2.8, 3.2]}
+# The glass deposits are 2-5 spacings high at the paper's dx = 5 mm, and
+# their heights grow by 30-45 % at half of it (docs/validation.md, "Ex. 2:
+# glass at half the spacing"), so the full set also runs the glass at
+# 2.5 mm. Slot 2.5 cm wide (10 spacings, periodic): at dx = 5 mm the
+# heights in a 2.5 cm and in the paper's 10 cm slot are the same to 0.1 mm.
+EX2_GLASS_FINE_DX = 0.0025
+EX2_GLASS_FINE_WIDTH = 0.025
 
 
 def param_cases(quick, fine):
@@ -321,11 +334,7 @@ def fit_loglog(xs, ys):
     return slope, math.exp(my - slope * mx)
 
 
-def write_csv(path, header, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
+write_csv = figs.write_csv
 
 
 def with_deposit(rs):
@@ -345,38 +354,40 @@ def report_ex2(results, quick, talus):
         m, d = r["meta"], r["deposit"]
         L0 = EX2_L0[m["material"]]
         H0 = m["aspect"] * L0
+        dx = m.get("dx", EX2_DX[m["material"]])
         runout, height = d["runout_m"], d["height_m"]
         law = m.get("law", "viscous")
         # Settling: the height change over the last REST_WINDOW of the run.
-        before = deposit_at(talus, dump_of(results, r), d["time_s"] - REST_WINDOW,
-                            EX2_DX[m["material"]])["height_m"]
+        before = deposit_at(talus, dump_of(results, r), d["time_s"] - REST_WINDOW, dx)["height_m"]
         rows.append([m["material"], m["dilatancy"], m["aspect"], L0, H0, runout, height,
-                     (runout - L0) / L0, H0 / height, law, height - before])
-        groups.setdefault((m["material"], m["dilatancy"], law), []).append(rows[-1])
+                     (runout - L0) / L0, H0 / height, law, height - before, fmt(dx)])
+        groups.setdefault((m["material"], m["dilatancy"], law, fmt(dx)), []).append(rows[-1])
     folder = os.path.join(results, "ex2")
     write_csv(os.path.join(folder, "deposits.csv"),
               ["material", "dilatancy", "aspect", "L0_m", "H0_m", "L_m", "H_m", "runout_ratio", "height_ratio",
-               "stress_law", "H_change_last_0.25s_m"], rows)
+               "stress_law", "H_change_last_0.25s_m", "dx_m"], rows)
     ok = check_ex2_rest(rows)
     exps, fits = [], {}
     tol = QUICK_TOLERANCE if quick else FULL_TOLERANCE
-    for (m, d, law), g in sorted(groups.items(), key=lambda kv: (kv[0][2] != "viscous", kv[0])):
+    for key, g in sorted(groups.items(), key=lambda kv: (kv[0][2] != "viscous", kv[0])):
+        m, d, law, dx = key
         g = [r for r in g if r[2] >= 1]
         if len(g) < 2:
             continue
         a1, l1 = fit_loglog([r[2] for r in g], [r[8] for r in g])
         a2, l2 = fit_loglog([r[2] for r in g], [r[7] for r in g])
-        fits[(m, d, law)] = (a1, l1, a2, l2)
-        exps.append([m, d, round(a1, 4), round(a2, 4), len(g), law])
+        fits[key] = (a1, l1, a2, l2)
+        exps.append([m, d, round(a1, 4), round(a2, 4), len(g), law, dx])
         p1, p2 = PAPER_EXPONENTS[(m, d)]
         good = abs(a1 - p1) <= tol and abs(a2 - p2) <= tol
         ok &= good
-        print(f"ex2 {m} dilatancy {d}, {law} law: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} "
+        print(f"ex2 {m} dilatancy {d}, {law} law, dx {dx} m: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} "
               f"(paper {p2}), {len(g)} points, tolerance {tol}: {'ok' if good else 'FAILS'}")
     write_csv(os.path.join(folder, "exponents.csv"),
-              ["material", "dilatancy", "alpha1", "alpha2", "n_points", "stress_law"], exps)
+              ["material", "dilatancy", "alpha1", "alpha2", "n_points", "stress_law", "dx_m"], exps)
     pts = {k: [(r[2], r[7], r[8]) for r in g] for k, g in groups.items()}
-    report_figures("ex2", figs.ex2_figures(talus, folder, pts, fits, PAPER_EXPONENTS))
+    defaults = {m: fmt(dx) for m, dx in EX2_DX.items()}
+    report_figures("ex2", figs.ex2_figures(talus, folder, pts, fits, PAPER_EXPONENTS, defaults))
     return ok
 
 
@@ -390,10 +401,11 @@ def check_ex2_rest(rows):
         rr = [r for r in rows if r[9] == law]
         if not rr:
             continue
-        worst = max(rr, key=lambda r: abs(r[10]) / EX2_DX[r[0]])
-        rel = abs(worst[10]) / EX2_DX[worst[0]]
+        worst = max(rr, key=lambda r: abs(r[10]) / float(r[11]))
+        rel = abs(worst[10]) / float(worst[11])
         line = (f"ex2 {law} law: height change over the last {REST_WINDOW} s at most {rel:.2f} dx "
-                f"({worst[0]} a = {worst[2]:g}, dilatancy {worst[1]}: {1000 * worst[10]:+.1f} mm)")
+                f"({worst[0]} a = {worst[2]:g}, dilatancy {worst[1]}, dx {worst[11]} m: "
+                f"{1000 * worst[10]:+.1f} mm)")
         if law == "elastoplastic":
             good = rel < 0.5
             ok &= good
