@@ -74,7 +74,7 @@ def ex2_figures(talus, folder, groups, fits, paper, default_dx):
     groups: {(material, dilatancy, law, dx): [(a, runout_ratio, height_ratio)]};
     fits: {(material, dilatancy, law, dx): (alpha1, lambda1, alpha2, lambda2)}
     (a >= 1); paper: {(material, dilatancy): (alpha1, alpha2)};
-    default_dx: {material: dx}, dx as written in deposits.csv. The paper
+    default_dx: {material: dx}. The paper
     gives only the exponents, so its lines are drawn through our fit at the
     geometric mean of the fitted aspect ratios.
     """
@@ -84,7 +84,7 @@ def ex2_figures(talus, folder, groups, fits, paper, default_dx):
     a_lo, a_hi = min(a_all), max(a_all)
     for key, (al1, la1, al2, la2) in fits.items():
         m, d = key[:2]
-        curve = "_".join(key)
+        curve = "_".join(map(str, key))
         used = [a for a, _, _ in groups[key] if a >= 1]
         gm = math.exp(sum(math.log(a) for a in used) / len(used))
         p1, p2 = paper[(m, d)]
@@ -105,7 +105,7 @@ def ex2_figures(talus, folder, groups, fits, paper, default_dx):
     for m, law, dx in sorted({(m, law, dx) for m, _, law, dx in groups}):
         suffix, words = ("_ep", ", elastoplastic law") if law == "elastoplastic" else ("", "")
         if dx != default_dx[m]:
-            suffix, words = f"{suffix}_dx{dx}", f"{words}, dx = {dx} m"
+            suffix, words = f"{suffix}_dx{dx:g}", f"{words}, dx = {dx:g} m"
         for col, name, ylabel, ai in (("runout_ratio", "runout", "(L - L0)/L0", 1),
                                       ("height_ratio", "height", "H0/H", 0)):
             series = []
@@ -116,9 +116,9 @@ def ex2_figures(talus, folder, groups, fits, paper, default_dx):
                                "label": f"talus, dilatancy {d}"})
                 if key in fits:
                     ours = fits[key][2 if ai else 0]
-                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=fit_{'_'.join(key)}"],
+                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=fit_{'_'.join(map(str, key))}"],
                                    "label": f"fit a>=1: {ours:.2f}"})
-                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=paper_{'_'.join(key)}"],
+                    series.append({"csv": lines, "x": "aspect", "y": col, "where": [f"curve=paper_{'_'.join(map(str, key))}"],
                                    "label": f"paper SPH: {paper[(m, d)][ai]}"})
             lube = "Lube: 1.2a, 1.9a^(2/3)" if ai else "Lube: a^0.6"
             series.append({"csv": lines, "x": "aspect", "y": col, "where": ["curve=lube"], "label": lube})

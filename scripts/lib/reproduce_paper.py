@@ -121,25 +121,25 @@ def ex2_cases(quick):
     else:
         sets = {(m, d): EX2_ASPECTS[m] for m in ("grit", "glass") for d in ("no", "yes")}
         extra = {}
-    out = []
     # Quick: the elastoplastic columns to 1 s (their heights are at rest
     # from 0.75 s).
     ep = {**EX2_ELASTOPLASTIC, **({"tend": "1"} if quick else {})}
-    for law, law_vars in (("viscous", {}), ("elastoplastic", ep)):
-        for (m, d), aspects in sets.items():
+    # (law, its variables, columns, spacing or None for the default, cost factor)
+    series = [("viscous", {}, sets, None, 1), ("elastoplastic", ep, sets, None, 1)]
+    if not quick:
+        # The glass columns again at half the spacing, in a narrower
+        # periodic slot to keep the cost at 8x, not 16x.
+        fine = {(m, d): a for (m, d), a in sets.items() if m == "glass"}
+        series.append(("elastoplastic", {**ep, "width": fmt(EX2_GLASS_FINE_WIDTH)}, fine, EX2_GLASS_FINE_DX, 8))
+    out = []
+    for law, law_vars, columns, dx, cost in series:
+        spacing = {} if dx is None else {"dx": fmt(dx)}
+        for (m, d), aspects in columns.items():
             for a in aspects:
-                v = {"material": m, "aspect": fmt(a), "dilatancy": d, **extra, **law_vars}
-                out.append(Case("ex2", f"{m}_a{fmt(a)}_dil{d}{law_suffix(law)}", "in.column_collapse", v,
-                                weight=a ** 1.5, meta={"material": m, "aspect": a, "dilatancy": d, "law": law}))
-    # Full set: the glass columns again at half the spacing (elastoplastic
-    # law), in a narrower periodic slot to keep the cost at 8x, not 16x.
-    for d in ([] if quick else ["no", "yes"]):
-        for a in EX2_ASPECTS["glass"]:
-            v = {"material": "glass", "aspect": fmt(a), "dilatancy": d, "dx": fmt(EX2_GLASS_FINE_DX),
-                 "width": fmt(EX2_GLASS_FINE_WIDTH), **EX2_ELASTOPLASTIC}
-            out.append(Case("ex2", f"glass_a{fmt(a)}_dil{d}_ep_dx{fmt(EX2_GLASS_FINE_DX)}", "in.column_collapse", v,
-                            weight=8 * a ** 1.5, meta={"material": "glass", "aspect": a, "dilatancy": d,
-                                                      "law": "elastoplastic", "dx": EX2_GLASS_FINE_DX}))
+                v = {"material": m, "aspect": fmt(a), "dilatancy": d, **extra, **law_vars, **spacing}
+                name = f"{m}_a{fmt(a)}_dil{d}{law_suffix(law)}" + (f"_dx{fmt(dx)}" if dx else "")
+                meta = {"material": m, "aspect": a, "dilatancy": d, "law": law, **({"dx": dx} if dx else {})}
+                out.append(Case("ex2", name, "in.column_collapse", v, weight=cost * a ** 1.5, meta=meta))
     return out
 
 
@@ -360,8 +360,8 @@ def report_ex2(results, quick, talus):
         # Settling: the height change over the last REST_WINDOW of the run.
         before = deposit_at(talus, dump_of(results, r), d["time_s"] - REST_WINDOW, dx)["height_m"]
         rows.append([m["material"], m["dilatancy"], m["aspect"], L0, H0, runout, height,
-                     (runout - L0) / L0, H0 / height, law, height - before, fmt(dx)])
-        groups.setdefault((m["material"], m["dilatancy"], law, fmt(dx)), []).append(rows[-1])
+                     (runout - L0) / L0, H0 / height, law, height - before, dx])
+        groups.setdefault((m["material"], m["dilatancy"], law, dx), []).append(rows[-1])
     folder = os.path.join(results, "ex2")
     write_csv(os.path.join(folder, "deposits.csv"),
               ["material", "dilatancy", "aspect", "L0_m", "H0_m", "L_m", "H_m", "runout_ratio", "height_ratio",
@@ -381,13 +381,12 @@ def report_ex2(results, quick, talus):
         p1, p2 = PAPER_EXPONENTS[(m, d)]
         good = abs(a1 - p1) <= tol and abs(a2 - p2) <= tol
         ok &= good
-        print(f"ex2 {m} dilatancy {d}, {law} law, dx {dx} m: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} "
+        print(f"ex2 {m} dilatancy {d}, {law} law, dx {dx:g} m: alpha1 = {a1:.3f} (paper {p1}), alpha2 = {a2:.3f} "
               f"(paper {p2}), {len(g)} points, tolerance {tol}: {'ok' if good else 'FAILS'}")
     write_csv(os.path.join(folder, "exponents.csv"),
               ["material", "dilatancy", "alpha1", "alpha2", "n_points", "stress_law", "dx_m"], exps)
     pts = {k: [(r[2], r[7], r[8]) for r in g] for k, g in groups.items()}
-    defaults = {m: fmt(dx) for m, dx in EX2_DX.items()}
-    report_figures("ex2", figs.ex2_figures(talus, folder, pts, fits, PAPER_EXPONENTS, defaults))
+    report_figures("ex2", figs.ex2_figures(talus, folder, pts, fits, PAPER_EXPONENTS, EX2_DX))
     return ok
 
 
@@ -401,10 +400,10 @@ def check_ex2_rest(rows):
         rr = [r for r in rows if r[9] == law]
         if not rr:
             continue
-        worst = max(rr, key=lambda r: abs(r[10]) / float(r[11]))
-        rel = abs(worst[10]) / float(worst[11])
+        worst = max(rr, key=lambda r: abs(r[10]) / r[11])
+        rel = abs(worst[10]) / worst[11]
         line = (f"ex2 {law} law: height change over the last {REST_WINDOW} s at most {rel:.2f} dx "
-                f"({worst[0]} a = {worst[2]:g}, dilatancy {worst[1]}, dx {worst[11]} m: "
+                f"({worst[0]} a = {worst[2]:g}, dilatancy {worst[1]}, dx {worst[11]:g} m: "
                 f"{1000 * worst[10]:+.1f} mm)")
         if law == "elastoplastic":
             good = rel < 0.5

@@ -1280,6 +1280,7 @@ mod tests {
     use crate::output::xdmf::checks::{parse_with_python, serial};
     use std::io::BufRead as _;
     use std::process::{Command, Stdio};
+    use std::sync::MutexGuard;
 
     const N: usize = 4;
 
@@ -1377,6 +1378,21 @@ mod tests {
         }
     }
 
+    /// A dump `file` of `frames` frames in a fresh scratch folder `name`,
+    /// with the lock that serialises the HDF5 tests: (lock, folder, file).
+    fn written_dump(
+        name: &str,
+        file: &str,
+        frames: usize,
+        dimension: usize,
+    ) -> (MutexGuard<'static, ()>, PathBuf, PathBuf) {
+        let serial = serial();
+        let dir = scratch(name);
+        let path = dir.join(file);
+        write_frames(&path, frames, dimension);
+        (serial, dir, path)
+    }
+
     fn write_frames(path: &Path, frames: usize, dimension: usize) {
         let mut w = H5mdWriter::create(path, "all", options()).expect("create");
         for f in 0..frames {
@@ -1441,10 +1457,7 @@ mod tests {
 
     #[test]
     fn three_frames_read_back_with_layout_types_units_and_values() {
-        let _serial = serial();
-        let dir = scratch("three");
-        let path = dir.join("dump.h5");
-        write_frames(&path, 3, 3);
+        let (_serial, dir, path) = written_dump("three", "dump.h5", 3, 3);
         let file = File::open(&path).expect("open");
 
         let h5md = file.group("h5md").expect("/h5md");
@@ -1596,10 +1609,7 @@ mod tests {
 
     #[test]
     fn sidecar_is_xml_and_points_into_the_file() {
-        let _serial = serial();
-        let dir = scratch("xmf");
-        let path = dir.join("run.h5");
-        write_frames(&path, 3, 3);
+        let (_serial, dir, path) = written_dump("xmf", "run.h5", 3, 3);
         let Some(parsed) = check_sidecar(&path, true) else {
             return;
         };
@@ -1632,10 +1642,7 @@ mod tests {
 
     #[test]
     fn two_dimensional_run_stores_two_components() {
-        let _serial = serial();
-        let dir = scratch("2d");
-        let path = dir.join("flat.h5");
-        write_frames(&path, 2, 2);
+        let (_serial, dir, path) = written_dump("2d", "flat.h5", 2, 2);
         let file = File::open(&path).expect("open");
         let g = file.group("particles/all").expect("group");
         for name in ["position", "velocity", "force", "image"] {
@@ -1923,44 +1930,40 @@ mod tests {
         }
     }
 
-    /// Deletes the [`FLUSHED_FRAMES`] attribute of group `all`, as in a
-    /// file of another H5MD writer: the reader then counts by extents.
-    fn forget_flushed_frames(path: &Path) {
+    /// Sets the [`FLUSHED_FRAMES`] attribute of group `all` to `frames`,
+    /// or deletes it (`None`), as in a file of another H5MD writer: the
+    /// reader then counts by extents.
+    fn set_flushed_frames(path: &Path, frames: Option<u64>) {
         let file = File::open_rw(path).expect("open rw");
         let group = file.group("particles/all").expect("group");
-        group.delete_attr(FLUSHED_FRAMES).expect("delete attribute");
-    }
-
-    fn flushed_frames_of(path: &Path) -> u64 {
-        let file = File::open(path).expect("open");
-        let group = file.group("particles/all").expect("group");
-        let attr = group.attr(FLUSHED_FRAMES).expect("attribute");
-        attr.read_scalar::<u64>().expect("u64")
+        match frames {
+            Some(n) => group
+                .attr(FLUSHED_FRAMES)
+                .and_then(|a| a.write_scalar(&n))
+                .expect("write attribute"),
+            None => group.delete_attr(FLUSHED_FRAMES).expect("delete attribute"),
+        }
     }
 
     #[test]
     fn flushed_frame_count_bounds_the_valid_frames() {
-        let _serial = serial();
-        let dir = scratch("flushed");
-        let path = dir.join("flushed.h5");
-        write_frames(&path, 3, 3);
-        assert_eq!(flushed_frames_of(&path), 3);
+        let (_serial, dir, path) = written_dump("flushed", "flushed.h5", 3, 3);
+        {
+            let file = File::open(&path).expect("open");
+            let group = file.group("particles/all").expect("group");
+            assert_eq!(flushed_frames(&group).expect("attribute"), 3);
+        }
         // Simulate a kill after frame 2's extents reached the disk but
         // before the flush of its data returned: every extent says 3
         // frames, the attribute still 2.
-        {
-            let file = File::open_rw(&path).expect("open rw");
-            let group = file.group("particles/all").expect("group");
-            let attr = group.attr(FLUSHED_FRAMES).expect("attribute");
-            attr.write_scalar(&2u64).expect("write");
-        }
+        set_flushed_frames(&path, Some(2));
         let reader = H5mdReader::open(&path, "all").expect("reader");
         assert_eq!(reader.frame_count(), 2);
         assert_eq!(reader.steps().expect("steps").len(), 2);
         assert!(reader.read_f64("rho", 2).is_err());
         drop(reader);
         // Without the attribute the same file has its 3 frames.
-        forget_flushed_frames(&path);
+        set_flushed_frames(&path, None);
         let reader = H5mdReader::open(&path, "all").expect("reader");
         assert_eq!(reader.frame_count(), 3);
         std::fs::remove_dir_all(&dir).ok();
@@ -1968,11 +1971,8 @@ mod tests {
 
     #[test]
     fn half_written_frame_is_not_counted() {
-        let _serial = serial();
-        let dir = scratch("half");
-        let path = dir.join("half.h5");
-        write_frames(&path, 2, 3);
-        forget_flushed_frames(&path);
+        let (_serial, dir, path) = written_dump("half", "half.h5", 2, 3);
+        set_flushed_frames(&path, None);
         // Simulate a kill after the value datasets of frame 2 were extended
         // and written but before `step`: grow two of them by one frame.
         set_frame_count(&path, &["position/value", "rho/value", "position/time"], 3);
@@ -1990,11 +1990,8 @@ mod tests {
 
     #[test]
     fn frame_missing_from_one_value_is_not_counted() {
-        let _serial = serial();
-        let dir = scratch("short");
-        let path = dir.join("short.h5");
-        write_frames(&path, 3, 3);
-        forget_flushed_frames(&path);
+        let (_serial, dir, path) = written_dump("short", "short.h5", 3, 3);
+        set_flushed_frames(&path, None);
         // Simulate a kill after the metadata of `step` for frame 2 reached
         // the disk but that of one `value` did not (HDF5 evicts cached
         // metadata in any order): shrink `rho/value` back to two frames.
