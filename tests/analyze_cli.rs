@@ -322,7 +322,12 @@ fn velocity_profile_of_a_linear_shear() {
     let svg = dir().join("velocity.svg");
     ok(&["velocity", p, "--plot", svg.to_str().unwrap()]);
     let doc = std::fs::read_to_string(&svg).expect("svg");
-    plot_support::parse_xml(&doc).expect("SVG is XML");
+    let root = roxmltree::Document::parse(&doc).expect("SVG is XML");
+    // The axis labels, with their units.
+    let texts = plot_support::texts(&root);
+    for label in ["v_x (m/s)", "z - z_ref (m)"] {
+        assert!(texts.iter().any(|t| t == label), "{label} in {texts:?}");
+    }
 }
 
 #[test]
@@ -453,14 +458,16 @@ fn figures_of_profiles() {
     assert_eq!((img.width, img.height), (800, 500));
     let svg = dir().join("deposit.svg");
     ok(&["deposit", p, "--json", "--plot", svg.to_str().unwrap()]);
-    let root = plot_support::parse_xml(&std::fs::read_to_string(&svg).unwrap()).expect("XML");
-    let lines = root
-        .walk()
-        .into_iter()
-        .filter(|e| e.name == "polyline")
-        .count();
-    // The frame of the plot area and the profile.
-    assert_eq!(lines, 2);
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    let root = roxmltree::Document::parse(&doc).expect("XML");
+    let colour = plot_support::hex(talus::output::plot::PALETTE[0]);
+    let lines: Vec<usize> = plot_support::elements(&root, "polyline")
+        .filter(|e| e.attribute("stroke") == Some(colour.as_str()))
+        .map(|e| plot_support::points(&e).len())
+        .collect();
+    // The profile, unbroken, and the two-point line of its legend entry.
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[0] > 2 && lines[1] == 2, "{lines:?}");
 }
 
 /// Runs a failing command: exit 1, a diagnostic on stderr with a hint,

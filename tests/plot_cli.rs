@@ -1,17 +1,17 @@
 //! `talus plot` run as a program on CSV files with known series, its
-//! figures read back by the independent decoders of tests/plot_support:
-//! on log-log axes the markers of y = x^2 land at the pixels the decades
-//! put them (taken from the plot frame in the SVG itself), a missing value
-//! breaks the line, `--where` picks rows, the PNG has the requested size,
-//! valid CRCs and the series colour at a data point; every mistake is an
-//! `ERROR: plot:` with a hint and exit status 1.
+//! figures read back by the decoders of tests/plot_support (`png`,
+//! `roxmltree`): on log-log axes the markers of y = x^2 land at the pixels
+//! the decades put them (taken from the plot frame in the SVG itself) and
+//! the ticks read 10ᵏ, a missing value breaks the line, `--where` picks
+//! rows, the PNG has the requested size and the series colour; every
+//! mistake is an `ERROR: plot:` with a hint and exit status 1.
 
 mod plot_support;
 
-use plot_support::{decode, parse_xml, Element};
+use plot_support::{decode, elements, frame, hex, num, points, texts};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use talus::output::plot::figure::PALETTE;
+use talus::output::plot::PALETTE;
 
 fn dir() -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("plot_cli");
@@ -52,31 +52,8 @@ fn fails(args: &[&str], says: &str) {
     assert!(!err.contains("panicked"), "{err}");
 }
 
-fn svg(path: &str) -> Element {
-    parse_xml(&std::fs::read_to_string(path).expect("svg")).expect("well-formed XML")
-}
-
-fn points(e: &Element) -> Vec<(f64, f64)> {
-    e.attr("points")
-        .expect("points")
-        .split_whitespace()
-        .map(|p| {
-            let (a, b) = p.split_once(',').expect("x,y");
-            (a.parse().expect("x"), b.parse().expect("y"))
-        })
-        .collect()
-}
-
-/// The plot area (left, right, top, bottom): the black five-point frame.
-fn frame(root: &Element) -> (f64, f64, f64, f64) {
-    let f = root
-        .walk()
-        .into_iter()
-        .find(|e| e.name == "polyline" && e.attr("stroke") == Some("#000000"))
-        .map(points)
-        .expect("frame polyline");
-    assert_eq!(f.len(), 5);
-    (f[0].0, f[1].0, f[0].1, f[2].1)
+fn svg(path: &str) -> String {
+    std::fs::read_to_string(path).expect("svg")
 }
 
 #[test]
@@ -91,23 +68,14 @@ fn log_log_markers_land_on_their_decades() {
         out, "--log-x", "--log-y", "--title", "y = x^2", "--csv", &csv, "--x", "x", "--y", "y",
         "--where", "set=sq", "--mark", "markers", "--label", "x^2",
     ]);
-    let root = svg(out);
+    let doc = svg(out);
+    let root = roxmltree::Document::parse(&doc).expect("well-formed XML");
     let (left, right, top, bottom) = frame(&root);
     // x spans the decade 1..10, y the two decades 1..100.
-    let colour = PALETTE[0].hex();
-    let discs: Vec<(f64, f64)> = root
-        .walk()
-        .into_iter()
-        .filter(|e| e.name == "circle" && e.attr("fill") == Some(colour.as_str()))
-        .map(|e| {
-            let c = |k| {
-                e.attr(k)
-                    .expect("coordinate")
-                    .parse::<f64>()
-                    .expect("number")
-            };
-            (c("cx"), c("cy"))
-        })
+    let colour = hex(PALETTE[0]);
+    let discs: Vec<(f64, f64)> = elements(&root, "circle")
+        .filter(|e| e.attribute("fill") == Some(colour.as_str()))
+        .map(|e| (num(&e, "cx"), num(&e, "cy")))
         .collect();
     // Four data points (the row of set 'other' is filtered out) and the
     // legend's marker.
@@ -116,18 +84,15 @@ fn log_log_markers_land_on_their_decades() {
         let px = left + x.log10() * (right - left);
         let py = bottom - (x * x).log10() / 2.0 * (bottom - top);
         let (cx, cy) = discs[k];
-        // The SVG prints pixels to 1e-3.
-        assert!((cx - px).abs() <= 1.5e-3, "x = {x}: {cx} vs {px}");
-        assert!((cy - py).abs() <= 1.5e-3, "x = {x}: {cy} vs {py}");
+        // Pixels are whole numbers.
+        assert!((cx - px).abs() <= 1.0, "x = {x}: {cx} vs {px}");
+        assert!((cy - py).abs() <= 1.0, "x = {x}: {cy} vs {py}");
     }
-    let texts: Vec<&str> = root
-        .walk()
-        .into_iter()
-        .filter(|e| e.name == "text")
-        .map(|e| e.text.as_str())
-        .collect();
-    for label in ["1", "2", "5", "1e1", "2e1", "5e1", "1e2", "y = x^2", "x^2"] {
-        assert!(texts.contains(&label), "{label} in {texts:?}");
+    let texts = texts(&root);
+    for label in [
+        "10⁰", "2×10⁰", "5×10⁰", "10¹", "2×10¹", "5×10¹", "10²", "y = x^2", "x^2",
+    ] {
+        assert!(texts.iter().any(|t| t == label), "{label} in {texts:?}");
     }
 }
 
@@ -139,13 +104,13 @@ fn a_missing_value_breaks_the_line_and_columns_carry_over() {
     let out = out.to_str().unwrap();
     // The second series inherits --x t --y v.
     ok(&[out, "--csv", &a, "--x", "t", "--y", "v", "--csv", &b]);
-    let root = svg(out);
+    let doc = svg(out);
+    let root = roxmltree::Document::parse(&doc).expect("well-formed XML");
     let lines = |k: usize| -> Vec<Vec<(f64, f64)>> {
-        let colour = PALETTE[k].hex();
-        root.walk()
-            .into_iter()
-            .filter(|e| e.name == "polyline" && e.attr("stroke") == Some(colour.as_str()))
-            .map(points)
+        let colour = hex(PALETTE[k]);
+        elements(&root, "polyline")
+            .filter(|e| e.attribute("stroke") == Some(colour.as_str()))
+            .map(|e| points(&e))
             .collect()
     };
     let first = lines(0);
@@ -165,14 +130,9 @@ fn png_has_the_requested_size_and_the_series_colour() {
     ok(&[
         out, "--size", "640x400", "--csv", &csv, "--x", "x", "--y", "y", "--mark", "both",
     ]);
-    let png = decode(&std::fs::read(out).expect("png")).expect("valid PNG (CRCs, Adler-32)");
+    let png = decode(&std::fs::read(out).expect("png")).expect("valid PNG");
     assert_eq!((png.width, png.height), (640, 400));
-    let c = PALETTE[0];
-    let inked = png
-        .rgb
-        .chunks_exact(3)
-        .filter(|p| *p == [c.0, c.1, c.2])
-        .count();
+    let inked = png.count(PALETTE[0]);
     assert!(inked > 300, "{inked}");
 }
 

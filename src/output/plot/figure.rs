@@ -1,32 +1,26 @@
-//! A line/marker chart: series of (x, y) points, axes with nice ticks and
-//! grid lines, axis labels, a title and a legend, drawn on any
-//! [`Surface`] and saved as PNG or SVG by the file's extension.
+//! A line/marker chart: series of (x, y) points, axes with nice ticks or
+//! whole decades, axis labels, a title and a legend, drawn by
+//! [`super::render`] and saved as PNG or SVG by the file's extension.
 
 use std::path::Path;
 
-use super::font::{text_width, CELL_H};
-use super::raster::Canvas;
-use super::svg::Svg;
+use plotters::chart::SeriesLabelPosition;
+use plotters::style::RGBColor;
+
+use super::render;
 use super::ticks::Axis;
-use super::{HAlign, Rgb, Surface, TextStyle, VAlign};
 
 /// Colours of successive series.
-pub const PALETTE: [Rgb; 7] = [
-    Rgb(31, 119, 180),
-    Rgb(214, 39, 40),
-    Rgb(44, 160, 44),
-    Rgb(255, 127, 14),
-    Rgb(148, 103, 189),
-    Rgb(140, 86, 75),
-    Rgb(23, 190, 207),
+pub const PALETTE: [RGBColor; 7] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
 ];
 
-/// Text scale of every label (a character is 12 x 18 pixels).
-const SCALE: usize = 2;
-/// Length of a tick mark, pixels.
-const TICK: f64 = 6.0;
-/// Blank border around the figure, pixels.
-const PAD: f64 = 12.0;
 /// Intervals the axes aim at.
 const TARGET_TICKS: usize = 5;
 
@@ -76,7 +70,8 @@ pub struct Figure {
     pub log_y: bool,
 }
 
-/// Where the plot area lies and which values its edges show.
+/// Where the plot area lies and which values its edges show: the pixels
+/// of the axis ends as plotters maps them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     /// Pixel column of the left edge of the plot area (x axis `lo`).
@@ -100,16 +95,6 @@ impl Layout {
             self.left + self.x.fraction(p.0) * (self.right - self.left),
             self.bottom - self.y.fraction(p.1) * (self.bottom - self.top),
         )
-    }
-}
-
-fn style(h: HAlign, v: VAlign) -> TextStyle {
-    TextStyle {
-        scale: SCALE,
-        h,
-        v,
-        vertical: false,
-        color: Rgb::BLACK,
     }
 }
 
@@ -171,187 +156,61 @@ impl Figure {
             .filter(|&p| self.drawable(p))
     }
 
-    /// The axes and the plot area; fails if no series has a finite point.
-    pub fn layout(&self) -> Result<Layout, String> {
+    /// The axes: each covers the drawable points (and 0 on a linear axis
+    /// with `include_zero`); fails if no series has a drawable point.
+    pub fn axes(&self) -> Result<(Axis, Axis), String> {
         if self.finite_points().next().is_none() {
             return Err("nothing to plot: no finite data point".to_string());
         }
         let x = self.fit_axis(self.finite_points().map(|p| p.0), self.log_x);
         let y = self.fit_axis(self.finite_points().map(|p| p.1), self.log_y);
-        let char_h = (CELL_H * SCALE) as f64;
-        let widest = y
-            .ticks
-            .iter()
-            .map(|&t| text_width(&y.label(t)) * SCALE)
-            .max()
-            .unwrap_or(0) as f64;
-        let left = PAD + char_h + 10.0 + widest + 4.0 + TICK;
-        let top = PAD
-            + if self.title.is_empty() {
-                0.0
-            } else {
-                char_h + 10.0
-            };
-        let bottom = self.height as f64 - (PAD + char_h + 8.0 + char_h + 4.0 + TICK);
-        // Room for half of the last x tick label, centred on the edge.
-        let last_x = x
-            .ticks
-            .last()
-            .map_or(0, |&t| text_width(&x.label(t)) * SCALE);
-        let right = self.width as f64 - PAD - (last_x as f64 / 2.0).max(8.0);
-        if right - left < 50.0 || bottom - top < 50.0 {
-            return Err(format!(
-                "a {} x {} figure leaves no room for the plot",
-                self.width, self.height
-            ));
-        }
-        Ok(Layout {
-            left,
-            right,
-            top,
-            bottom,
-            x,
-            y,
-        })
+        Ok((x, y))
     }
 
-    /// Draws the figure on `s`; returns its layout.
-    pub fn draw(&self, s: &mut dyn Surface) -> Result<Layout, String> {
-        let l = self.layout()?;
-        let (w, h) = (l.right - l.left, l.bottom - l.top);
-        for &t in &l.x.ticks {
-            let (px, _) = l.to_pixel((t, l.y.lo));
-            s.line((px, l.top), (px, l.bottom), Rgb::GRID, 1.0);
-            s.line((px, l.bottom), (px, l.bottom + TICK), Rgb::BLACK, 1.0);
-            let at = (px, l.bottom + TICK + 4.0);
-            s.text(at, &l.x.label(t), &style(HAlign::Middle, VAlign::Top));
-        }
-        for &t in &l.y.ticks {
-            let (_, py) = l.to_pixel((l.x.lo, t));
-            s.line((l.left, py), (l.right, py), Rgb::GRID, 1.0);
-            s.line((l.left - TICK, py), (l.left, py), Rgb::BLACK, 1.0);
-            let at = (l.left - TICK - 4.0, py);
-            s.text(at, &l.y.label(t), &style(HAlign::End, VAlign::Middle));
-        }
-        let frame = [
-            (l.left, l.top),
-            (l.right, l.top),
-            (l.right, l.bottom),
-            (l.left, l.bottom),
-            (l.left, l.top),
-        ];
-        s.polyline(&frame, Rgb::BLACK, 1.0);
-        let (cx, cy) = (l.left + w / 2.0, l.top + h / 2.0);
-        let xl = (cx, self.height as f64 - PAD);
-        s.text(xl, &self.x_label, &style(HAlign::Middle, VAlign::Bottom));
-        let yl = TextStyle {
-            vertical: true,
-            ..style(HAlign::Middle, VAlign::Top)
-        };
-        s.text((PAD, cy), &self.y_label, &yl);
-        if !self.title.is_empty() {
-            s.text((cx, PAD), &self.title, &style(HAlign::Middle, VAlign::Top));
-        }
-        for (k, series) in self.series.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
-            let px: Vec<Option<(f64, f64)>> = series
-                .points
-                .iter()
-                .map(|&p| self.drawable(p).then(|| l.to_pixel(p)))
-                .collect();
-            if series.mark != Mark::Markers {
-                for run in px.split(Option::is_none) {
-                    let run: Vec<(f64, f64)> = run.iter().flatten().copied().collect();
-                    if run.len() >= 2 {
-                        s.polyline(&run, color, 2.0);
-                    }
-                }
-            }
-            if series.mark != Mark::Line {
-                for p in px.iter().flatten() {
-                    s.marker(*p, 3.0, color);
-                }
-            }
-        }
-        self.legend(s, &l);
-        Ok(l)
+    /// The drawable runs of `series`: its points split where one cannot be
+    /// drawn (a line is broken there).
+    pub fn runs(&self, series: &Series) -> Vec<Vec<(f64, f64)>> {
+        series
+            .points
+            .split(|&p| !self.drawable(p))
+            .filter(|run| !run.is_empty())
+            .map(<[(f64, f64)]>::to_vec)
+            .collect()
     }
 
-    /// The legend in the corner of the plot area that covers the fewest
-    /// data points.
-    fn legend(&self, s: &mut dyn Surface, l: &Layout) {
-        let entries: Vec<(usize, &Series)> = self
-            .series
-            .iter()
-            .enumerate()
-            .filter(|(_, se)| !se.label.is_empty())
-            .collect();
-        if entries.is_empty() {
-            return;
+    /// The corner of the plot area for the legend: the one whose quarter
+    /// of the plot holds the fewest points (upper right on a tie).
+    pub fn legend_corner(&self, x: &Axis, y: &Axis) -> SeriesLabelPosition {
+        let mut count = [0usize; 4];
+        for (px, py) in self.finite_points() {
+            let right = x.fraction(px) >= 0.5;
+            let upper = y.fraction(py) >= 0.5;
+            count[usize::from(!upper) * 2 + usize::from(!right)] += 1;
         }
-        let row = (CELL_H * SCALE) as f64 + 6.0;
-        let widest = entries
-            .iter()
-            .map(|(_, se)| text_width(&se.label) * SCALE)
-            .max()
-            .unwrap_or(0) as f64;
-        let (bw, bh) = (widest + 44.0, entries.len() as f64 * row + 8.0);
         let corners = [
-            (l.right - bw - 8.0, l.top + 8.0),
-            (l.left + 8.0, l.top + 8.0),
-            (l.right - bw - 8.0, l.bottom - bh - 8.0),
-            (l.left + 8.0, l.bottom - bh - 8.0),
+            SeriesLabelPosition::UpperRight,
+            SeriesLabelPosition::UpperLeft,
+            SeriesLabelPosition::LowerRight,
+            SeriesLabelPosition::LowerLeft,
         ];
-        let covered = |c: &(f64, f64)| {
-            self.finite_points()
-                .map(|p| l.to_pixel(p))
-                .filter(|p| p.0 >= c.0 && p.0 <= c.0 + bw && p.1 >= c.1 && p.1 <= c.1 + bh)
-                .count()
-        };
-        let mut corner = corners[0];
-        let mut fewest = covered(&corner);
-        for c in &corners[1..] {
-            let n = covered(c);
-            if n < fewest {
-                (corner, fewest) = (*c, n);
-            }
-        }
-        s.fill_rect(
-            (corner.0 - 1.0, corner.1 - 1.0),
-            (bw + 2.0, bh + 2.0),
-            Rgb::BLACK,
-        );
-        s.fill_rect(corner, (bw, bh), Rgb::WHITE);
-        for (i, (k, se)) in entries.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
-            let y = corner.1 + 4.0 + (i as f64 + 0.5) * row;
-            let (x0, x1) = (corner.0 + 6.0, corner.0 + 30.0);
-            if se.mark != Mark::Markers {
-                s.line((x0, y), (x1, y), color, 2.0);
-            }
-            if se.mark != Mark::Line {
-                s.marker(((x0 + x1) / 2.0, y), 3.0, color);
-            }
-            s.text(
-                (x1 + 8.0, y),
-                &se.label,
-                &style(HAlign::Start, VAlign::Middle),
-            );
-        }
+        let best = (0..4).min_by_key(|&k| count[k]).unwrap_or(0);
+        corners[best].clone()
+    }
+
+    /// The axes and the plot area, as [`Figure::png`] and [`Figure::svg`]
+    /// draw them (both lay the text out with the same font).
+    pub fn layout(&self) -> Result<Layout, String> {
+        Ok(render::svg(self)?.1)
     }
 
     /// The figure as a PNG file.
     pub fn png(&self) -> Result<Vec<u8>, String> {
-        let mut canvas = Canvas::new(self.width, self.height, Rgb::WHITE);
-        self.draw(&mut canvas)?;
-        canvas.png()
+        Ok(render::png(self)?.0)
     }
 
     /// The figure as an SVG document.
     pub fn svg(&self) -> Result<String, String> {
-        let mut doc = Svg::new(self.width as f64, self.height as f64, Rgb::WHITE);
-        self.draw(&mut doc)?;
-        Ok(doc.finish())
+        Ok(render::svg(self)?.0)
     }
 
     /// Writes the figure to `path`: PNG for `.png`, SVG for `.svg`.

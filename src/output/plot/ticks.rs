@@ -1,7 +1,8 @@
 //! Axis ranges and "nice" tick marks: steps of 1, 2 or 5 times a power of
 //! ten, the range widened to whole steps, labels with as many decimals as
-//! the step needs; or, on a logarithmic axis, whole decades (with ticks at
-//! 2 and 5 times each power of ten when the axis spans at most two decades).
+//! the step needs; or, on a logarithmic axis, whole decades labelled 10ᵏ
+//! (with ticks at 2 and 5 times each power of ten when the axis spans at
+//! most two decades, and grid lines at 2 to 9 times each power of ten).
 
 /// One axis: the shown range and its ticks.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +18,31 @@ pub struct Axis {
     /// Logarithmic: positions follow log10 of the value, ticks are powers
     /// of ten and `step` is the number of decades between them.
     pub log: bool,
+    /// Values of the light grid lines between the ticks (on a logarithmic
+    /// axis with a tick every decade: 2 to 9 times each power of ten).
+    pub minor: Vec<f64>,
+}
+
+/// `10` with the exponent `e` in superscript digits: `10⁻²`.
+pub fn power_of_ten(e: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut out = String::from("10");
+    if e < 0 {
+        out.push('⁻');
+    }
+    for d in e.unsigned_abs().to_string().bytes() {
+        out.push(DIGITS[usize::from(d - b'0')]);
+    }
+    out
+}
+
+/// `m×10ᵉ`, or `10ᵉ` alone for `m = 1`.
+fn scientific(mantissa: &str, e: i32) -> String {
+    match mantissa {
+        "1" => power_of_ten(e),
+        "-1" => format!("-{}", power_of_ten(e)),
+        m => format!("{m}×{}", power_of_ten(e)),
+    }
 }
 
 /// The smallest of 1, 2, 5 times a power of ten that is at least `raw`.
@@ -58,6 +84,7 @@ impl Axis {
             step,
             ticks,
             log: false,
+            minor: Vec::new(),
         }
     }
 
@@ -80,6 +107,13 @@ impl Axis {
         } else {
             &[1.0]
         };
+        let minor = if step == 1 {
+            (first..last)
+                .flat_map(|e| (2..10).map(move |m| f64::from(m) * 10f64.powi(e as i32)))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let ticks = (first..=last)
             .filter(|e| (e - first) % step == 0)
             .flat_map(|e| {
@@ -94,6 +128,7 @@ impl Axis {
             step: step as f64,
             ticks,
             log: true,
+            minor,
         }
     }
 
@@ -118,10 +153,7 @@ impl Axis {
                 e
             };
             let m = (v / 10f64.powi(e)).round() as i64;
-            match e {
-                0 => m.to_string(),
-                e => format!("{m}e{e}"),
-            }
+            scientific(&m.to_string(), e)
         } else {
             format_tick(v, self.step, self.lo.abs().max(self.hi.abs()))
         }
@@ -139,8 +171,8 @@ fn whole_steps(ratio: f64, round: fn(f64) -> f64) -> i64 {
     }
 }
 
-/// `v` printed to the precision of `step`; scientific notation when the
-/// axis reaches `magnitude >= 1e5` or steps below 1e-3.
+/// `v` printed to the precision of `step`; scientific notation (`m×10ᵉ`)
+/// when the axis reaches `magnitude >= 1e5` or steps below 1e-3.
 pub fn format_tick(v: f64, step: f64, magnitude: f64) -> String {
     let v = if v.abs() < 1e-9 * step { 0.0 } else { v };
     let step_exp = step.log10().floor() as i32;
@@ -150,7 +182,8 @@ pub fn format_tick(v: f64, step: f64, magnitude: f64) -> String {
         }
         let exp = v.abs().log10().floor() as i32;
         let decimals = (exp - step_exp).max(0) as usize;
-        format!("{v:.decimals$e}")
+        let m = v / 10f64.powi(exp);
+        scientific(&format!("{m:.decimals$}"), exp)
     } else {
         let decimals = (-step_exp).max(0) as usize;
         format!("{v:.decimals$}")
@@ -185,20 +218,29 @@ mod tests {
         let a = Axis::fit_log(0.003, 0.9, 5);
         assert_eq!((a.lo, a.hi), (1e-3, 1.0));
         assert_eq!(a.ticks, [1e-3, 1e-2, 1e-1, 1.0]);
-        assert_eq!(a.label(1e-2), "1e-2");
-        assert_eq!(a.label(1.0), "1");
+        assert_eq!(a.label(1e-2), "10⁻²");
+        assert_eq!(a.label(1.0), "10⁰");
+        // Grid lines at 2..9 times each decade below the top.
+        assert_eq!(a.minor.len(), 3 * 8);
+        assert!((a.minor[0] - 2e-3).abs() < 1e-18 && (a.minor[23] - 0.9).abs() < 1e-15);
         assert!((a.fraction(0.1) - 2.0 / 3.0).abs() < 1e-15);
         assert!(a.fraction(0.0).is_nan());
         // 12 decades, 5 intervals wanted: a tick every 3 decades.
         let b = Axis::fit_log(1e-9, 500.0, 5);
         assert_eq!(b.ticks, [1e-9, 1e-6, 1e-3, 1.0, 1e3]);
         assert_eq!(b.hi, 1e3);
+        assert_eq!(b.label(1e-9), "10⁻⁹");
+        assert_eq!(b.label(1e3), "10³");
+        assert!(b.minor.is_empty());
         // Two decades: ticks at 1, 2 and 5 times each power of ten.
         let c = Axis::fit_log(0.5, 9.0, 5);
         assert_eq!((c.lo, c.hi), (0.1, 10.0));
         assert_eq!(c.ticks.len(), 7);
         let labels: Vec<String> = c.ticks.iter().map(|&t| c.label(t)).collect();
-        assert_eq!(labels, ["1e-1", "2e-1", "5e-1", "1", "2", "5", "1e1"]);
+        assert_eq!(
+            labels,
+            ["10⁻¹", "2×10⁻¹", "5×10⁻¹", "10⁰", "2×10⁰", "5×10⁰", "10¹"]
+        );
         assert!((c.fraction(2.0) - (0.5 + 2f64.log10() / 2.0)).abs() < 1e-15);
     }
 
@@ -206,8 +248,11 @@ mod tests {
     fn labels() {
         assert_eq!(format_tick(-0.0, 0.1, 1.0), "0.0");
         assert_eq!(format_tick(3.0, 1.0, 10.0), "3");
-        assert_eq!(format_tick(2e-5, 1e-5, 1e-4), "2e-5");
-        assert_eq!(format_tick(1.5e-4, 5e-5, 1e-4), "1.5e-4");
-        assert_eq!(format_tick(2e5, 1e5, 1e6), "2e5");
+        assert_eq!(format_tick(2e-5, 1e-5, 1e-4), "2×10⁻⁵");
+        assert_eq!(format_tick(1.5e-4, 5e-5, 1e-4), "1.5×10⁻⁴");
+        assert_eq!(format_tick(2e5, 1e5, 1e6), "2×10⁵");
+        assert_eq!(format_tick(1e5, 1e5, 1e6), "10⁵");
+        assert_eq!(format_tick(-3e-6, 1e-6, 1e-5), "-3×10⁻⁶");
+        assert_eq!(power_of_ten(-12), "10⁻¹²");
     }
 }
