@@ -193,6 +193,37 @@ fn deposit_json_text_and_csv() {
     // --dx auto: the median nearest-neighbour distance of frame 0 is dx.
     let json = ok(&["deposit", p, "--json"]);
     assert_eq!(json.lines().count(), 1);
+    // Valid JSON with the keys users read, in this order.
+    let v: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    let keys: Vec<&str> = v
+        .as_object()
+        .expect("object")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "runout_m",
+            "height_m",
+            "time_s",
+            "frame",
+            "step",
+            "particles",
+            "ignored",
+            "front_m",
+            "bin_m",
+            "n_min",
+            "x_ref_m",
+            "z_ref_m",
+            "surface_m",
+            "extent_runout_m",
+            "extent_height_m",
+            "file",
+            "group"
+        ]
+    );
+    assert_eq!(v["runout_m"], field(&json, "runout_m"));
     // Front and top particles of the triangle: 19.5 dx = 0.195 m; the JSON
     // prints shortest round-trip decimals, so compare to 1e-15.
     assert!((field(&json, "runout_m") - 0.195).abs() < 1e-15, "{json}");
@@ -502,6 +533,15 @@ fn mistakes_are_clear_errors() {
         "bad value '-1' for --frame",
     );
     fails(&["deposit", p, "--bogus"], "unknown option '--bogus'");
+    fails(
+        &["deposit", p, "--surfce"],
+        "hint: did you mean '--surface'? (talus analyze deposit -h",
+    );
+    fails(
+        &["profile", p, "--json", "--csv"],
+        "options '--json' and '--csv' cannot be used together",
+    );
+    fails(&["stop", p, "--csv=yes"], "option '--csv' takes no value");
     fails(
         &["deposit", p, "--threshold", "1"],
         "does not apply to analyze deposit",

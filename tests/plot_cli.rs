@@ -48,7 +48,10 @@ fn fails(args: &[&str], says: &str) {
     assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
     assert!(err.starts_with("ERROR: plot: "), "{args:?}: {err}");
     assert!(err.contains(says), "{args:?}: '{says}' not in {err}");
-    assert!(err.contains("hint: talus plot -h"), "{err}");
+    assert!(
+        err.contains("hint: ") && err.contains("talus plot -h"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -159,6 +162,24 @@ fn mistakes_are_clear_errors() {
         "cannot read",
     );
     fails(&[out, "--x", "a"], "applies to a series");
+    fails(
+        &[out, "--titel", "T", "--csv", &csv, "--x", "a", "--y", "b"],
+        "hint: did you mean '--title'?",
+    );
+    fails(&[out, "--log-y=1"], "option '--log-y' takes no value");
+    // Quoted fields with commas are read as one field.
+    let quoted = file("quoted.csv", "name,x,y\n\"a, b\",1,2\n\"c\",2,3\n");
+    ok(&[
+        out,
+        "--csv",
+        &quoted,
+        "--x",
+        "x",
+        "--y",
+        "y",
+        "--where",
+        "name=a, b",
+    ]);
     fails(&[out], "no series given");
     let neg = file("neg.csv", "a,b\n-1,2\n0,3\n");
     fails(

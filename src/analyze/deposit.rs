@@ -2,7 +2,9 @@
 //! [`crate::analysis::deposit`] applied to frames of a dump.
 
 use super::dump::Dump;
-use super::format::{csv_num, json_array, text_num, JsonObject};
+use serde_json::{json, Value};
+
+use super::format::{csv_num, text_num, CsvTable};
 use super::options::Options;
 use super::Report;
 use crate::analysis::deposit::{deposit, Column, DepositParams};
@@ -161,33 +163,41 @@ impl DepositReport {
         )
     }
 
-    fn json_object(&self) -> JsonObject {
-        JsonObject::new()
-            .num("runout_m", self.runout_m)
-            .num("height_m", self.height_m)
-            .num("time_s", self.time_s)
-            .int("frame", self.frame)
-            .int("step", self.step)
-            .int("particles", self.particles)
-            .int("ignored", self.ignored)
-            .num("front_m", self.front_m)
-            .num("bin_m", self.bin_m)
-            .int("n_min", self.n_min)
-            .num("x_ref_m", self.x_ref_m)
-            .num("z_ref_m", self.z_ref_m)
-            .num("surface_m", self.surface_m)
-            .num("extent_runout_m", self.extent_runout_m)
-            .num("extent_height_m", self.extent_height_m)
+    /// The JSON object of the measures, to which `json()` adds keys.
+    fn json_object(&self) -> Value {
+        json!({
+            "runout_m": self.runout_m,
+            "height_m": self.height_m,
+            "time_s": self.time_s,
+            "frame": self.frame,
+            "step": self.step,
+            "particles": self.particles,
+            "ignored": self.ignored,
+            "front_m": self.front_m,
+            "bin_m": self.bin_m,
+            "n_min": self.n_min,
+            "x_ref_m": self.x_ref_m,
+            "z_ref_m": self.z_ref_m,
+            "surface_m": self.surface_m,
+            "extent_runout_m": self.extent_runout_m,
+            "extent_height_m": self.extent_height_m,
+        })
     }
 
-    fn profile_json(&self) -> String {
-        json_array(self.profile.iter().map(|c| {
-            JsonObject::new()
-                .num("x_m", c.x)
-                .num("h_m", c.height.unwrap_or(f64::NAN))
-                .int("count", c.count)
-                .finish()
-        }))
+    /// [`Self::json_object`] with the `extra` keys added at its end.
+    fn json_with<const N: usize>(&self, extra: [(&str, Value); N]) -> Value {
+        let mut v = self.json_object();
+        if let Some(m) = v.as_object_mut() {
+            m.extend(extra.map(|(k, x)| (k.to_string(), x)));
+        }
+        v
+    }
+
+    fn profile_json(&self) -> Value {
+        self.profile
+            .iter()
+            .map(|c| json!({"x_m": c.x, "h_m": c.height, "count": c.count}))
+            .collect()
     }
 
     fn profile_points(&self) -> Vec<(f64, f64)> {
@@ -240,27 +250,36 @@ impl Report for DepositReport {
         )
     }
 
-    fn csv(&self) -> String {
-        format!(
-            "frame,step,time_s,particles,ignored,runout_m,height_m,front_m,extent_runout_m,extent_height_m\n{},{},{},{},{},{},{},{},{},{}\n",
-            self.frame,
-            self.step,
+    fn csv(&self) -> CsvTable {
+        let mut t = CsvTable::new(&[
+            "frame",
+            "step",
+            "time_s",
+            "particles",
+            "ignored",
+            "runout_m",
+            "height_m",
+            "front_m",
+            "extent_runout_m",
+            "extent_height_m",
+        ]);
+        t.push(vec![
+            self.frame.to_string(),
+            self.step.to_string(),
             csv_num(self.time_s),
-            self.particles,
-            self.ignored,
+            self.particles.to_string(),
+            self.ignored.to_string(),
             csv_num(self.runout_m),
             csv_num(self.height_m),
             csv_num(self.front_m),
             csv_num(self.extent_runout_m),
-            csv_num(self.extent_height_m)
-        )
+            csv_num(self.extent_height_m),
+        ]);
+        t
     }
 
-    fn json(&self) -> String {
-        self.json_object()
-            .str("file", &self.file)
-            .str("group", &self.group)
-            .finish()
+    fn json(&self) -> Value {
+        self.json_with([("file", json!(self.file)), ("group", json!(self.group))])
     }
 
     fn figure(&self) -> Figure {
@@ -287,39 +306,30 @@ impl Report for ProfileReport {
         out
     }
 
-    fn csv(&self) -> String {
-        let mut out = String::from("frame,step,time_s,x_m,h_m,count\n");
+    fn csv(&self) -> CsvTable {
+        let mut t = CsvTable::new(&["frame", "step", "time_s", "x_m", "h_m", "count"]);
         for r in &self.frames {
             for c in &r.profile {
-                out.push_str(&format!(
-                    "{},{},{},{},{},{}\n",
-                    r.frame,
-                    r.step,
-                    csv_num(r.time_s),
-                    csv_num(c.x),
-                    csv_num(c.height.unwrap_or(f64::NAN)),
-                    c.count
-                ));
+                let h = c.height.unwrap_or(f64::NAN);
+                t.push_bin(r.frame, r.step, r.time_s, (c.x, h), c.count);
             }
         }
-        out
+        t
     }
 
-    fn json(&self) -> String {
+    fn json(&self) -> Value {
         let first = self.frames.first();
-        JsonObject::new()
-            .str("file", first.map_or("", |r| &r.file))
-            .str("group", first.map_or("", |r| &r.group))
-            .num("bin_m", first.map_or(f64::NAN, |r| r.bin_m))
-            .raw(
-                "frames",
-                json_array(
-                    self.frames
-                        .iter()
-                        .map(|r| r.json_object().raw("profile", r.profile_json()).finish()),
-                ),
-            )
-            .finish()
+        let frames: Vec<Value> = self
+            .frames
+            .iter()
+            .map(|r| r.json_with([("profile", r.profile_json())]))
+            .collect();
+        json!({
+            "file": first.map_or("", |r| &r.file),
+            "group": first.map_or("", |r| &r.group),
+            "bin_m": first.map_or(f64::NAN, |r| r.bin_m),
+            "frames": frames,
+        })
     }
 
     fn figure(&self) -> Figure {

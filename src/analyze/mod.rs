@@ -35,10 +35,10 @@ use crate::output::plot::Figure;
 pub trait Report {
     /// Lines for a person to read.
     fn text(&self) -> String;
-    /// CSV with a header line.
-    fn csv(&self) -> String;
-    /// One JSON object (no trailing newline).
-    fn json(&self) -> String;
+    /// The CSV table (header line and rows), written by [`format::CsvTable::write`].
+    fn csv(&self) -> format::CsvTable;
+    /// One JSON object, written on one line by [`format::to_json`].
+    fn json(&self) -> serde_json::Value;
     /// The report's figure.
     fn figure(&self) -> Figure;
 }
@@ -124,8 +124,8 @@ pub fn run(args: &[String]) -> Result<String, Diagnostic> {
     let r = report(&o)?;
     let mut out = match o.format {
         Format::Text => r.text(),
-        Format::Csv => r.csv(),
-        Format::Json => r.json() + "\n",
+        Format::Csv => r.csv().write().map_err(|m| o.error(m))?,
+        Format::Json => format::to_json(&r.json()).map_err(|m| o.error(m))? + "\n",
     };
     if let Some(path) = &o.plot {
         r.figure().save(Path::new(path)).map_err(|m| o.error(m))?;

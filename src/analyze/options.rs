@@ -3,6 +3,7 @@
 //! was wrong, what was expected, and pointing at `talus analyze VERB -h`.
 
 use crate::input::diagnostics::Diagnostic;
+use crate::input::gnu_args::{unknown_option, ArgError, Args, Word};
 
 /// What `talus analyze` measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -230,58 +231,60 @@ impl Options {
         self.frames.first().copied().unwrap_or(FrameSel::Last)
     }
 
-    /// Parses the words after `talus analyze VERB`.
+    /// Parses the words after `talus analyze VERB` (GNU style, read by
+    /// [`crate::input::gnu_args`]).
     pub fn parse(verb: Verb, args: &[String]) -> Result<Self, Diagnostic> {
         let mut o = Options::new(verb, "");
-        let mut i = 0;
-        while i < args.len() {
-            let word = args[i].as_str();
-            let (flag, inline) = match word.split_once('=') {
-                Some((f, v)) if f.starts_with("--") => (f, Some(v.to_string())),
-                _ => (word, None),
-            };
-            let flag = match flag {
-                "-h" => "--help",
-                f => f,
-            };
-            if !flag.starts_with('-') || flag == "-" {
-                if o.file.is_empty() {
-                    o.file = word.to_string();
-                    i += 1;
+        let mut words = Args::new(args);
+        let fail = |e: ArgError| {
+            let hint = e.hint(&help_hint(verb));
+            verb_error(verb, e.message).hint(hint)
+        };
+        // The output format option given so far (--json or --csv).
+        let mut format_flag: Option<String> = None;
+        while let Some(word) = words.next_word().map_err(fail)? {
+            let flag = match word {
+                Word::Positional(file) if o.file.is_empty() => {
+                    o.file = file;
                     continue;
                 }
-                return Err(verb_error(verb, format!("unexpected argument '{word}'"))
-                    .expected(format!("one dump file (already given: '{}')", o.file)));
-            }
-            if !verb.allows(flag) {
-                let known = VERBS.iter().any(|v| v.allows(flag));
-                let what = if known {
-                    format!("option '{flag}' does not apply to analyze {}", verb.name())
-                } else {
-                    format!("unknown option '{flag}'")
-                };
-                return Err(verb_error(verb, what).expected(format!("one of {}", verb.flag_list())));
-            }
-            let takes_value = !matches!(flag, "--json" | "--csv" | "--surface" | "--help");
-            let value = if !takes_value {
-                if inline.is_some() {
-                    return Err(verb_error(verb, format!("option '{flag}' takes no value")));
+                Word::Positional(extra) => {
+                    return Err(verb_error(verb, format!("unexpected argument '{extra}'"))
+                        .expected(format!("one dump file (already given: '{}')", o.file)))
                 }
-                String::new()
-            } else if let Some(v) = inline {
-                v
-            } else {
-                i += 1;
-                match args.get(i) {
-                    Some(v) => v.clone(),
-                    None => {
-                        return Err(verb_error(verb, format!("option '{flag}' needs a value"))
-                            .expected(value_expected(flag)))
-                    }
-                }
+                Word::Option(f) if f == "-h" => "--help".to_string(),
+                Word::Option(f) => f,
             };
-            o.set(flag, &value)?;
-            i += 1;
+            if !verb.allows(&flag) {
+                if VERBS.iter().any(|v| v.allows(&flag)) {
+                    let what = format!("option '{flag}' does not apply to analyze {}", verb.name());
+                    return Err(
+                        verb_error(verb, what).expected(format!("one of {}", verb.flag_list()))
+                    );
+                }
+                let known: Vec<&str> = verb.own_flags().iter().chain(&COMMON).copied().collect();
+                return Err(fail(unknown_option(&flag, &known))
+                    .expected(format!("one of {}", verb.flag_list())));
+            }
+            if matches!(flag.as_str(), "--json" | "--csv") {
+                if let Some(first) = format_flag.as_ref().filter(|f| **f != flag) {
+                    return Err(verb_error(
+                        verb,
+                        format!("options '{first}' and '{flag}' cannot be used together"),
+                    )
+                    .expected("one output format: --json, --csv, or neither for text"));
+                }
+                format_flag = Some(flag.clone());
+            }
+            let takes_value = !matches!(flag.as_str(), "--json" | "--csv" | "--surface" | "--help");
+            let value = if takes_value {
+                words
+                    .value()
+                    .map_err(|e| fail(e).expected(value_expected(&flag)))?
+            } else {
+                String::new()
+            };
+            o.set(&flag, &value)?;
         }
         if o.file.is_empty() && !o.help {
             return Err(verb_error(verb, "no dump file given").expected(verb.usage()));
@@ -370,14 +373,16 @@ fn value_expected(flag: &str) -> String {
     .to_string()
 }
 
+/// "talus analyze VERB -h shows the options".
+fn help_hint(verb: Verb) -> String {
+    format!("talus analyze {} -h shows the options", verb.name())
+}
+
 /// A diagnostic of `analyze VERB` with the hint to its help.
 pub fn verb_error(verb: Verb, message: impl Into<String>) -> Diagnostic {
     Diagnostic::new(message)
         .in_command(&format!("analyze {}", verb.name()))
-        .hint(format!(
-            "talus analyze {} -h shows the options",
-            verb.name()
-        ))
+        .hint(help_hint(verb))
 }
 
 #[cfg(test)]
@@ -437,6 +442,21 @@ mod tests {
             err(Verb::Deposit, "d.h5 --speed max").contains("does not apply to analyze deposit")
         );
         assert!(err(Verb::Deposit, "d.h5 --bogus").contains("unknown option '--bogus'"));
+        let e = err(Verb::Deposit, "d.h5 --jsn");
+        assert!(
+            e.contains("unknown option '--jsn'")
+                && e.contains("hint: did you mean '--json'? (talus analyze deposit -h"),
+            "{e}"
+        );
+        let e = err(Verb::Stop, "d.h5 --json --csv");
+        assert!(
+            e.starts_with(
+                "ERROR: analyze stop: options '--json' and '--csv' cannot be used together"
+            ),
+            "{e}"
+        );
+        // The same format twice is no conflict.
+        assert!(Options::parse(Verb::Stop, &words("d.h5 --csv --csv")).is_ok());
         assert!(err(Verb::Velocity, "d.h5 --bin").contains("needs a value"));
         assert!(err(Verb::Velocity, "d.h5 --bin -1").contains("positive"));
         assert!(err(Verb::Stop, "d.h5 --speed fast").contains("rms or max"));

@@ -2,7 +2,9 @@
 //! the flow stops ([`crate::analysis::stop::stop_time`]).
 
 use super::dump::Dump;
-use super::format::{csv_num, json_array, json_num, text_num, JsonObject};
+use serde_json::{json, Value};
+
+use super::format::{csv_num, text_num, CsvTable};
 use super::options::{Options, SpeedMeasure};
 use super::Report;
 use crate::analysis::stop::{
@@ -104,48 +106,36 @@ impl Report for StopReport {
         head + &verdict
     }
 
-    fn csv(&self) -> String {
-        let mut out = format!(
-            "frame,step,time_s,{}_speed_m_s,stopped\n",
-            self.speed.name()
-        );
-        for (k, (&t, &v)) in self.times_s.iter().zip(&self.speeds_m_s).enumerate() {
+    fn csv(&self) -> CsvTable {
+        let speed = format!("{}_speed_m_s", self.speed.name());
+        let mut t = CsvTable::new(&["frame", "step", "time_s", &speed, "stopped"]);
+        for (k, (&time, &v)) in self.times_s.iter().zip(&self.speeds_m_s).enumerate() {
             let stopped = self.stop.is_some_and(|s| k >= s.frame);
-            out.push_str(&format!(
-                "{k},{},{},{},{}\n",
-                self.steps[k],
-                csv_num(t),
+            t.push(vec![
+                k.to_string(),
+                self.steps[k].to_string(),
+                csv_num(time),
                 csv_num(v),
-                u8::from(stopped)
-            ));
+                u8::from(stopped).to_string(),
+            ]);
         }
-        out
+        t
     }
 
-    fn json(&self) -> String {
-        let (frame, time) = match self.stop {
-            Some(s) => (s.frame.to_string(), json_num(s.time)),
-            None => ("null".to_string(), "null".to_string()),
-        };
-        JsonObject::new()
-            .str("file", &self.file)
-            .str("group", &self.group)
-            .raw("stopped", self.stop.is_some().to_string())
-            .raw("frame", frame)
-            .raw("time_s", time)
-            .str("speed", self.speed.name())
-            .num("trim", self.trim)
-            .num("threshold_m_s", self.threshold_m_s)
-            .int("frames", self.times_s.len())
-            .raw(
-                "times_s",
-                json_array(self.times_s.iter().map(|&t| json_num(t))),
-            )
-            .raw(
-                "speeds_m_s",
-                json_array(self.speeds_m_s.iter().map(|&v| json_num(v))),
-            )
-            .finish()
+    fn json(&self) -> Value {
+        json!({
+            "file": self.file,
+            "group": self.group,
+            "stopped": self.stop.is_some(),
+            "frame": self.stop.map(|s| s.frame),
+            "time_s": self.stop.map(|s| s.time),
+            "speed": self.speed.name(),
+            "trim": self.trim,
+            "threshold_m_s": self.threshold_m_s,
+            "frames": self.times_s.len(),
+            "times_s": self.times_s,
+            "speeds_m_s": self.speeds_m_s,
+        })
     }
 
     fn figure(&self) -> Figure {

@@ -3,7 +3,9 @@
 //! the velocity profile v_x(z) or the normal stress profile sigma_zz(z).
 
 use super::dump::Dump;
-use super::format::{csv_num, json_array, text_num, JsonObject};
+use serde_json::{json, Value};
+
+use super::format::{text_num, CsvTable};
 use super::options::Options;
 use super::Report;
 use crate::analysis::profile::{velocity_profile, BinMean};
@@ -147,41 +149,39 @@ impl Report for VelocityReport {
         out
     }
 
-    fn csv(&self) -> String {
-        let mut out = format!("frame,step,time_s,z_m,{},count\n", self.quantity.key());
+    fn csv(&self) -> CsvTable {
+        let key = self.quantity.key();
+        let mut t = CsvTable::new(&["frame", "step", "time_s", "z_m", key, "count"]);
         for b in &self.bins {
-            out.push_str(&format!(
-                "{},{},{},{},{},{}\n",
+            t.push_bin(
                 self.frame,
                 self.step,
-                csv_num(self.time_s),
-                csv_num(b.center),
-                csv_num(b.mean),
-                b.count
-            ));
+                self.time_s,
+                (b.center, b.mean),
+                b.count,
+            );
         }
-        out
+        t
     }
 
-    fn json(&self) -> String {
-        let bins = json_array(self.bins.iter().map(|b| {
-            JsonObject::new()
-                .num("z_m", b.center)
-                .num(self.quantity.key(), b.mean)
-                .int("count", b.count)
-                .finish()
-        }));
-        JsonObject::new()
-            .str("file", &self.file)
-            .str("group", &self.group)
-            .int("frame", self.frame)
-            .int("step", self.step)
-            .num("time_s", self.time_s)
-            .int("particles", self.particles)
-            .num("bin_m", self.bin_m)
-            .num("z_ref_m", self.z_ref_m)
-            .raw("bins", bins)
-            .finish()
+    fn json(&self) -> Value {
+        let key = self.quantity.key();
+        let bins: Vec<Value> = self
+            .bins
+            .iter()
+            .map(|b| json!({"z_m": b.center, key: b.mean, "count": b.count}))
+            .collect();
+        json!({
+            "file": self.file,
+            "group": self.group,
+            "frame": self.frame,
+            "step": self.step,
+            "time_s": self.time_s,
+            "particles": self.particles,
+            "bin_m": self.bin_m,
+            "z_ref_m": self.z_ref_m,
+            "bins": bins,
+        })
     }
 
     fn figure(&self) -> Figure {

@@ -8,6 +8,7 @@ pub mod evaluate;
 pub mod expr;
 pub mod format;
 pub mod formula_refs;
+pub mod gnu_args;
 pub mod lexer;
 pub mod reader;
 pub mod script;

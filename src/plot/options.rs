@@ -3,6 +3,7 @@
 //! [`Diagnostic`] saying what was wrong and what was expected.
 
 use crate::input::diagnostics::Diagnostic;
+use crate::input::gnu_args::{unknown_option, ArgError, Args, Word};
 use crate::output::plot::Mark;
 
 /// One series: a CSV file, two of its columns, an optional row filter.
@@ -53,11 +54,11 @@ pub const USAGE: &str = "talus plot OUT.png|OUT.svg [--title T] [--xlabel X] [--
 [--log-x] [--log-y] [--no-zero] [--size WxH] --csv FILE [--x COL] [--y COL] [--where COL=VALUE] \
 [--label L] [--mark line|markers|both] [--csv FILE ...]";
 
+const HELP_HINT: &str = "talus plot -h shows the options";
+
 /// A diagnostic of `plot` with the hint to its help.
 pub fn plot_error(message: impl Into<String>) -> Diagnostic {
-    Diagnostic::new(message)
-        .in_command("plot")
-        .hint("talus plot -h shows the options")
+    Diagnostic::new(message).in_command("plot").hint(HELP_HINT)
 }
 
 const FIGURE_FLAGS: [&str; 5] = ["--title", "--xlabel", "--ylabel", "--size", "--csv"];
@@ -90,19 +91,25 @@ impl PlotSpec {
             series: Vec::new(),
             help: false,
         };
-        let mut i = 0;
-        while i < args.len() {
-            let word = args[i].as_str();
-            let flag = if word == "-h" { "--help" } else { word };
-            i += 1;
-            if !flag.starts_with("--") {
-                if p.out.is_empty() {
-                    p.out = word.to_string();
+        let mut words = Args::new(args);
+        let fail = |e: ArgError| {
+            let hint = e.hint(HELP_HINT);
+            plot_error(e.message).hint(hint)
+        };
+        while let Some(word) = words.next_word().map_err(fail)? {
+            let flag = match word {
+                Word::Positional(out) if p.out.is_empty() => {
+                    p.out = out;
                     continue;
                 }
-                return Err(plot_error(format!("unexpected argument '{word}'"))
-                    .expected(format!("one figure file (already given: '{}')", p.out)));
-            }
+                Word::Positional(extra) => {
+                    return Err(plot_error(format!("unexpected argument '{extra}'"))
+                        .expected(format!("one figure file (already given: '{}')", p.out)))
+                }
+                Word::Option(f) if f == "-h" => "--help".to_string(),
+                Word::Option(f) => f,
+            };
+            let flag = flag.as_str();
             if SWITCHES.contains(&flag) {
                 match flag {
                     "--log-x" => p.log_x = true,
@@ -119,15 +126,13 @@ impl PlotSpec {
                     .chain(&SWITCHES)
                     .copied()
                     .collect();
-                return Err(plot_error(format!("unknown option '{flag}'"))
-                    .expected(format!("one of {}", all.join(", "))));
-            }
-            let Some(value) = args.get(i).cloned() else {
                 return Err(
-                    plot_error(format!("option '{flag}' needs a value")).expected(expected(flag))
+                    fail(unknown_option(flag, &all)).expected(format!("one of {}", all.join(", ")))
                 );
-            };
-            i += 1;
+            }
+            let value = words
+                .value()
+                .map_err(|e| fail(e).expected(expected(flag)))?;
             p.set(flag, value)?;
         }
         if p.help {
@@ -267,6 +272,12 @@ mod tests {
         assert!(err("f.svg --csv a.csv --x a --y b --mark dots").contains("line, markers or both"));
         assert!(err("f.svg --size 10x10 --csv a --x a --y b").contains("bad value '10x10'"));
         assert!(err("f.svg --bogus").contains("unknown option '--bogus'"));
+        let e = err("f.svg --log-z");
+        assert!(
+            e.contains("hint: did you mean '--log-x'? (talus plot -h shows the options)"),
+            "{e}"
+        );
+        assert!(err("f.svg --no-zero=1").contains("option '--no-zero' takes no value"));
         assert!(err("f.svg --title").contains("needs a value"));
         let e = err("f.svg g.svg");
         assert!(

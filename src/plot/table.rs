@@ -1,7 +1,8 @@
-//! CSV tables for `talus plot`: a header line of column names, then rows
-//! of comma-separated fields (double quotes around a field that holds a
-//! comma, `""` for a quote inside it), as `talus analyze --csv` and
-//! Python's `csv` module write them.
+//! CSV tables for `talus plot`, read by the csv crate: a header line of
+//! column names, then rows of comma-separated fields (double quotes around
+//! a field that holds a comma, `""` for a quote inside it), as `talus
+//! analyze --csv` and Python's `csv` module write them. Spaces around
+//! names and fields are trimmed; blank lines are skipped.
 
 /// A CSV file read into memory.
 #[derive(Debug, Clone, PartialEq)]
@@ -10,28 +11,8 @@ pub struct Table {
     pub path: String,
     /// Column names, from the header line.
     pub columns: Vec<String>,
-    /// Data rows: (line number from 1, fields); blank lines are skipped.
+    /// Data rows: (line number from 1, fields).
     pub rows: Vec<(usize, Vec<String>)>,
-}
-
-/// The fields of one CSV line.
-pub fn split_fields(line: &str) -> Vec<String> {
-    let mut fields = vec![String::new()];
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        let field = fields.last_mut().expect("at least one field");
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => fields.push(String::new()),
-            c => field.push(c),
-        }
-    }
-    fields
 }
 
 /// A field as a number: empty, `nan` or `null` is NaN (a missing value,
@@ -46,30 +27,36 @@ pub fn parse_value(field: &str) -> Option<f64> {
 impl Table {
     /// Parses `text`, the contents of `path`.
     pub fn parse(path: &str, text: &str) -> Result<Table, String> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let Some((_, header)) = lines.next() else {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut columns: Option<Vec<String>> = None;
+        let mut rows = Vec::new();
+        for record in reader.records() {
+            let record = record.map_err(|e| format!("{path}: {e}"))?;
+            let line = record.position().map_or(0, |p| p.line() as usize);
+            // A line of spaces is one empty field: blank, skipped.
+            if record.len() == 1 && record[0].is_empty() {
+                continue;
+            }
+            let fields: Vec<String> = record.iter().map(str::to_string).collect();
+            match &columns {
+                None => columns = Some(fields),
+                Some(c) if c.len() != fields.len() => {
+                    return Err(format!(
+                        "{path}:{line}: {} fields, but the header names {} columns",
+                        fields.len(),
+                        c.len()
+                    ))
+                }
+                Some(_) => rows.push((line, fields)),
+            }
+        }
+        let Some(columns) = columns else {
             return Err(format!("'{path}' is empty: a CSV file needs a header line"));
         };
-        let columns: Vec<String> = split_fields(header)
-            .into_iter()
-            .map(|c| c.trim().to_string())
-            .collect();
-        let mut rows = Vec::new();
-        for (k, line) in lines {
-            let fields = split_fields(line);
-            if fields.len() != columns.len() {
-                return Err(format!(
-                    "{path}:{}: {} fields, but the header names {} columns",
-                    k + 1,
-                    fields.len(),
-                    columns.len()
-                ));
-            }
-            rows.push((k + 1, fields));
-        }
         Ok(Table {
             path: path.to_string(),
             columns,
@@ -110,7 +97,7 @@ impl Table {
             .collect::<Result<Vec<_>, String>>()?;
         let mut out = Vec::new();
         for (line, fields) in &self.rows {
-            if !tests.iter().all(|&(c, v)| fields[c].trim() == v) {
+            if !tests.iter().all(|&(c, v)| fields[c] == v) {
                 continue;
             }
             let num = |i: usize| {
@@ -133,14 +120,20 @@ mod tests {
 
     #[test]
     fn fields_values_and_filters() {
-        assert_eq!(split_fields("a,\"b,c\",\"d\"\"e\""), ["a", "b,c", "d\"e"]);
-        assert_eq!(split_fields(""), [""]);
+        let q = Table::parse("q.csv", "a,b,c\n1,\"b,c\",\"d\"\"e\"\n").expect("quoted");
+        assert_eq!(q.rows, [(2, vec!["1".into(), "b,c".into(), "d\"e".into()])]);
         assert!(parse_value("").is_some_and(f64::is_nan));
         assert_eq!(parse_value(" 2.5e-1 "), Some(0.25));
         assert_eq!(parse_value("x"), None);
-        let t =
-            Table::parse("t.csv", "m,a,r\ngrit,1,0.5\n\nglass,2,\ngrit,4,2e0\n").expect("table");
+        let t = Table::parse(
+            "t.csv",
+            " m, a ,r\ngrit,1,0.5\n\n  \nglass,2,\ngrit,4,2e0\n",
+        )
+        .expect("table");
+        assert_eq!(t.columns, ["m", "a", "r"]);
         assert_eq!(t.rows.len(), 3);
+        // Line numbers count the blank lines.
+        assert_eq!(t.rows[2].0, 6);
         let grit = [("m".to_string(), "grit".to_string())];
         assert_eq!(
             t.points("a", "r", &grit).expect("grit"),
@@ -152,6 +145,8 @@ mod tests {
         assert_eq!(e, "'t.csv' has no column 'q'; its columns are: m, a, r");
         let e = t.points("m", "a", &[]).unwrap_err();
         assert_eq!(e, "t.csv:2: column 'm' holds 'grit', not a number");
+        let e = t.points("a", "r", &[("m".to_string(), "sand".to_string())]);
+        assert_eq!(e, Ok(vec![]));
         let e = Table::parse("u.csv", "a,b\n1,2,3\n").unwrap_err();
         assert_eq!(e, "u.csv:2: 3 fields, but the header names 2 columns");
         assert!(Table::parse("e.csv", "\n\n").is_err());
