@@ -193,6 +193,37 @@ fn deposit_json_text_and_csv() {
     // --dx auto: the median nearest-neighbour distance of frame 0 is dx.
     let json = ok(&["deposit", p, "--json"]);
     assert_eq!(json.lines().count(), 1);
+    // Valid JSON with the keys users read, in this order.
+    let v: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    let keys: Vec<&str> = v
+        .as_object()
+        .expect("object")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "runout_m",
+            "height_m",
+            "time_s",
+            "frame",
+            "step",
+            "particles",
+            "ignored",
+            "front_m",
+            "bin_m",
+            "n_min",
+            "x_ref_m",
+            "z_ref_m",
+            "surface_m",
+            "extent_runout_m",
+            "extent_height_m",
+            "file",
+            "group"
+        ]
+    );
+    assert_eq!(v["runout_m"], field(&json, "runout_m"));
     // Front and top particles of the triangle: 19.5 dx = 0.195 m; the JSON
     // prints shortest round-trip decimals, so compare to 1e-15.
     assert!((field(&json, "runout_m") - 0.195).abs() < 1e-15, "{json}");
@@ -322,7 +353,12 @@ fn velocity_profile_of_a_linear_shear() {
     let svg = dir().join("velocity.svg");
     ok(&["velocity", p, "--plot", svg.to_str().unwrap()]);
     let doc = std::fs::read_to_string(&svg).expect("svg");
-    plot_support::parse_xml(&doc).expect("SVG is XML");
+    let root = roxmltree::Document::parse(&doc).expect("SVG is XML");
+    // The axis labels, with their units.
+    let texts = plot_support::texts(&root);
+    for label in ["v_x (m/s)", "z - z_ref (m)"] {
+        assert!(texts.iter().any(|t| t == label), "{label} in {texts:?}");
+    }
 }
 
 #[test]
@@ -453,14 +489,16 @@ fn figures_of_profiles() {
     assert_eq!((img.width, img.height), (800, 500));
     let svg = dir().join("deposit.svg");
     ok(&["deposit", p, "--json", "--plot", svg.to_str().unwrap()]);
-    let root = plot_support::parse_xml(&std::fs::read_to_string(&svg).unwrap()).expect("XML");
-    let lines = root
-        .walk()
-        .into_iter()
-        .filter(|e| e.name == "polyline")
-        .count();
-    // The frame of the plot area and the profile.
-    assert_eq!(lines, 2);
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    let root = roxmltree::Document::parse(&doc).expect("XML");
+    let colour = plot_support::hex(talus::output::plot::PALETTE[0]);
+    let lines: Vec<usize> = plot_support::elements(&root, "polyline")
+        .filter(|e| e.attribute("stroke") == Some(colour.as_str()))
+        .map(|e| plot_support::points(&e).len())
+        .collect();
+    // The profile, unbroken, and the two-point line of its legend entry.
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[0] > 2 && lines[1] == 2, "{lines:?}");
 }
 
 /// Runs a failing command: exit 1, a diagnostic on stderr with a hint,
@@ -495,6 +533,15 @@ fn mistakes_are_clear_errors() {
         "bad value '-1' for --frame",
     );
     fails(&["deposit", p, "--bogus"], "unknown option '--bogus'");
+    fails(
+        &["deposit", p, "--surfce"],
+        "hint: did you mean '--surface'? (talus analyze deposit -h",
+    );
+    fails(
+        &["profile", p, "--json", "--csv"],
+        "options '--json' and '--csv' cannot be used together",
+    );
+    fails(&["stop", p, "--csv=yes"], "option '--csv' takes no value");
     fails(
         &["deposit", p, "--threshold", "1"],
         "does not apply to analyze deposit",
