@@ -99,19 +99,43 @@ fn run_tutorial() -> Run {
         .collect();
     let stated = numbers(line_starting(&page(), "The run takes about"));
     assert_eq!(created, [351.0, 63.0, 108.0], "floor, back wall, column");
-    assert_eq!(stated[1..3], [created[2], created[0] + created[1]], "{stated:?}");
+    assert_eq!(
+        stated[1..3],
+        [created[2], created[0] + created[1]],
+        "{stated:?}"
+    );
     let deposit = talus(
         &dir.0,
-        &["analyze", "deposit", "collapse.h5", "--group", "grain", "--dx", "0.01"],
+        &[
+            "analyze",
+            "deposit",
+            "collapse.h5",
+            "--group",
+            "grain",
+            "--dx",
+            "0.01",
+        ],
     );
     for f in ["log.talus", "collapse.h5", "collapse.xmf"] {
-        assert!(dir.0.join(f).is_file(), "the tutorial says the run writes {f}");
+        assert!(
+            dir.0.join(f).is_file(),
+            "the tutorial says the run writes {f}"
+        );
     }
     talus(
         &dir.0,
         &[
-            "analyze", "profile", "collapse.h5", "--group", "grain", "--dx", "0.01", "--frame",
-            "0,last", "--plot", "profile.png",
+            "analyze",
+            "profile",
+            "collapse.h5",
+            "--group",
+            "grain",
+            "--dx",
+            "0.01",
+            "--frame",
+            "0,last",
+            "--plot",
+            "profile.png",
         ],
     );
     let png = std::fs::read(dir.0.join("profile.png")).expect("profile.png");
@@ -157,7 +181,13 @@ fn the_tutorial_states_what_its_script_and_analysis_give() {
     assert_eq!(stated[3], 108.0, "108 grains");
     assert_eq!(got[3], 108.0, "no grain lost");
     assert_eq!(got[4], 0.0, "no grain left out as flung or detached");
-    assert_close("dump frame", stated[0], got[0], 1.0, "one frame every 500 steps");
+    assert_close(
+        "dump frame",
+        stated[0],
+        got[0],
+        1.0,
+        "one frame every 500 steps",
+    );
 
     // The normalised runout the page computes from the front particle
     // (initial centre dx/2 short of L0 = 0.06 m).
@@ -189,5 +219,8 @@ fn the_stated_neighbour_count_is_the_lattice_count() {
         }
     }
     let stated = numbers(line_starting(&page(), "| `h` (the `pair_style` argument)"));
-    assert!(stated.contains(&(count as f64)), "{count} not in {stated:?}");
+    assert!(
+        stated.contains(&(count as f64)),
+        "{count} not in {stated:?}"
+    );
 }
