@@ -37,6 +37,10 @@ pub struct CommandLine {
     pub options: Options,
     /// `-h`.
     pub help: bool,
+    /// `--version`.
+    pub version: bool,
+    /// Whether `-nt` was given (it then wins over `OMP_NUM_THREADS`).
+    pub threads_given: bool,
 }
 
 const SWITCHES: &[(&str, &str)] = &[
@@ -49,7 +53,36 @@ const SWITCHES: &[(&str, &str)] = &[
     ("-help", "-h"),
     ("-nt", "-nt"),
     ("-nocite", "-nc"),
+    ("-progress", "-pg"),
+    ("--version", "-version"),
+    ("--help", "--help"),
 ];
+
+/// LAMMPS switches that choose accelerated styles and their threads:
+/// talus needs none of them (every style is threaded; `-nt` sets threads).
+const ACCELERATOR_SWITCHES: &[&str] = &["-sf", "-suffix", "-pk", "-package", "-k", "-kokkos"];
+
+/// The error for an argument that is no switch: a hint to `-in` when it
+/// names a file (LAMMPS, like talus, reads the script only with `-in`), a
+/// "not needed" for LAMMPS's accelerator switches, else "did you mean".
+fn unknown_switch(arg: &str) -> Diagnostic {
+    if ACCELERATOR_SWITCHES.contains(&arg) {
+        return usage_error(format!(
+            "command-line option '{arg}' is not needed in talus"
+        ))
+        .hint("threads are set by -nt N (or OMP_NUM_THREADS); every style is threaded");
+    }
+    if !arg.starts_with('-') && std::path::Path::new(arg).is_file() {
+        return usage_error(format!("'{arg}' is not a command-line option"))
+            .hint(format!("did you mean -in {arg}?"));
+    }
+    let known = SWITCHES.iter().flat_map(|(l, s)| [*l, *s]);
+    let e = usage_error(format!("unknown command-line option '{arg}'"));
+    match did_you_mean(arg, known) {
+        Some(h) => e.hint(h),
+        None => e,
+    }
+}
 
 fn switch_name(arg: &str) -> Option<&'static str> {
     SWITCHES
@@ -73,6 +106,8 @@ impl CommandLine {
             echo: Echo::Log,
             options: Options::default(),
             help: false,
+            version: false,
+            threads_given: false,
         };
         let mut i = 0;
         let value = |i: usize, what: &str| -> Result<String> {
@@ -84,12 +119,7 @@ impl CommandLine {
         while i < args.len() {
             let arg = &args[i];
             let Some(switch) = switch_name(arg) else {
-                let known = SWITCHES.iter().flat_map(|(l, s)| [*l, *s]);
-                let mut e = usage_error(format!("unknown command-line option '{arg}'"));
-                if let Some(h) = did_you_mean(arg, known) {
-                    e = e.hint(h);
-                }
-                return Err(e);
+                return Err(unknown_switch(arg));
             };
             match switch {
                 "-in" => {
@@ -142,10 +172,13 @@ impl CommandLine {
                     cl.options.threads = v
                         .parse()
                         .map_err(|_| usage_error(format!("-nt takes a thread count, not '{v}'")))?;
+                    cl.threads_given = true;
                     i += 1;
                 }
                 "-skiprun" => cl.options.skiprun = true,
-                "-help" => cl.help = true,
+                "-progress" => cl.options.progress = true,
+                "-help" | "--help" => cl.help = true,
+                "--version" => cl.version = true,
                 _ => {}
             }
             i += 1;
@@ -159,7 +192,8 @@ pub fn help_text() -> String {
     let mut s = format!(
         "talus {} - SPH for granular flows, driven by LAMMPS-style input scripts\n\n\
          Usage: talus [-in FILE] [-var NAME VALUE ...] [-log FILE|none] [-screen FILE|none]\n\
-         \x20            [-echo none|screen|log|both] [-skiprun] [-nt THREADS] [-h]\n\
+         \x20            [-echo none|screen|log|both] [-skiprun] [-nt THREADS] [-progress]\n\
+         \x20            [-h] [--version]\n\
          With no -in, the script is read from standard input.\n\
          Post-processing of H5MD dumps: talus analyze deposit|profile|velocity|stress|stop DUMP.h5 ...\n\
          \x20 (talus analyze -h; docs/analysis.md)\n\
@@ -254,6 +288,30 @@ pub fn default_threads() -> usize {
     (cores / local).max(1)
 }
 
+/// Worker threads per rank: `-nt N` when given, else `OMP_NUM_THREADS`
+/// (its first number, as OpenMP reads a list), else [`default_threads`];
+/// `0` from either means the default. Returns a warning for an
+/// `OMP_NUM_THREADS` that is no thread count (it is then ignored).
+pub fn threads_of_run(cl: &CommandLine, omp: Option<String>) -> (usize, Option<String>) {
+    let mut threads = cl.options.threads;
+    let mut warning = None;
+    if let (false, Some(value)) = (cl.threads_given, omp) {
+        let first = value.split(',').next().unwrap_or("").trim();
+        match first.parse::<usize>() {
+            Ok(n) => threads = n,
+            Err(_) => {
+                warning = Some(format!(
+                    "OMP_NUM_THREADS='{value}' is not a thread count: ignored (use -nt N)"
+                ))
+            }
+        }
+    }
+    if threads == 0 {
+        threads = default_threads();
+    }
+    (threads, warning)
+}
+
 /// Stack of the interpreter thread: formulas and variables nest (within
 /// their limits) deeper than a default 8 MiB main stack allows.
 const INTERPRETER_STACK: usize = 512 << 20;
@@ -294,6 +352,10 @@ fn interpret(args: &[String]) -> i32 {
         print!("{}", help_text());
         return 0;
     }
+    if cl.version {
+        println!("talus {}", env!("CARGO_PKG_VERSION"));
+        return 0;
+    }
     #[cfg(feature = "mpi")]
     let _universe = match crate::comm::mpi::init_from_launcher() {
         Ok(u) => u,
@@ -319,9 +381,8 @@ fn interpret(args: &[String]) -> i32 {
         (c.rank(), c.size())
     };
     let mut cl = cl;
-    if cl.options.threads == 0 {
-        cl.options.threads = default_threads();
-    }
+    let (threads, omp_warning) = threads_of_run(&cl, std::env::var("OMP_NUM_THREADS").ok());
+    cl.options.threads = threads;
     let screen = match open_screen(&cl.screen) {
         Ok(s) => s,
         Err(e) => {
@@ -344,6 +405,9 @@ fn interpret(args: &[String]) -> i32 {
     let mut sim = Simulation::new(console, cl.options.clone());
     sim.console
         .line(&format!("talus ({})", env!("CARGO_PKG_VERSION")));
+    if let Some(w) = omp_warning {
+        sim.console.warning(&w);
+    }
     if ranks > 1 {
         sim.console.line(&format!(
             "  {ranks} MPI ranks x {} thread{} per rank",
@@ -352,15 +416,23 @@ fn interpret(args: &[String]) -> i32 {
         ));
     }
     let status = run(&mut sim, &cl);
+    for line in sim.console.warning_summary() {
+        sim.console.line(&line);
+    }
     let secs = sim.started.elapsed().as_secs();
     sim.console.line(&format!(
-        "Total wall time: {}:{:02}:{:02}",
-        secs / 3600,
-        secs / 60 % 60,
-        secs % 60
+        "Total wall time: {}",
+        crate::run::summary::clock_time(secs as f64)
     ));
     sim.console.flush();
-    status
+    sim.console.close_log();
+    match sim.console.log_error() {
+        Some(m) if sim.console.writer => {
+            eprint!("{}", Diagnostic::new(m));
+            1
+        }
+        _ => status,
+    }
 }
 
 fn run(sim: &mut Simulation, cl: &CommandLine) -> i32 {

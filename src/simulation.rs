@@ -27,6 +27,9 @@ pub struct Options {
     pub skiprun: bool,
     /// `-nt N`: worker threads (0: all cores).
     pub threads: usize,
+    /// `-progress`: a progress line with the time left after each thermo
+    /// line of a run (screen only).
+    pub progress: bool,
     /// Stop with an error after this many commands (used by the fuzz tests,
     /// where a mutated loop may never end).
     pub command_limit: Option<u64>,

@@ -142,11 +142,11 @@ fn thermo_lines_run_upto_and_the_clock() {
         .filter_map(|l| l.split_whitespace().next()?.parse().ok())
         .collect();
     assert_eq!(steps, [0, 5, 10, 10, 15, 20, 25], "{out}");
-    assert_eq!(out.matches("Loop time of").count(), 1, "{out}");
-    assert!(
-        out.contains("on 1 procs for 10 steps with 72 atoms"),
-        "{out}"
-    );
+    // `post no` keeps the loop time (as LAMMPS) and drops the rest.
+    assert_eq!(out.matches("Loop time of").count(), 2, "{out}");
+    assert_eq!(out.matches("CPU use with").count(), 1, "{out}");
+    assert!(out.contains(" procs for 10 steps with 72 atoms"), "{out}");
+    assert!(out.contains(" procs for 15 steps with 72 atoms"), "{out}");
     // Falling freely for 25 steps (the layer is too loose for pressure):
     // KinEng on the last line is positive.
     let last = out

@@ -43,12 +43,9 @@ fn run(script: &Path) -> (i32, String, String) {
     )
 }
 
-/// Screen output without the lines that depend on the clock.
+/// Screen output without what depends on the clock.
 fn stable(text: &str) -> String {
-    text.lines()
-        .filter(|l| !l.starts_with("Total wall time"))
-        .map(|l| format!("{l}\n"))
-        .collect()
+    talus::run::summary::without_clock(text)
 }
 
 #[test]

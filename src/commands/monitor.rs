@@ -441,10 +441,24 @@ impl SimMonitor<'_> {
         match r {
             Ok(line) => {
                 self.sim.console.line(&line);
-                if style.flush {
-                    self.sim.console.flush();
+                if self.sim.options.progress && self.state.started.is_some() {
+                    let line = crate::run::summary::progress_line(
+                        &self.state,
+                        self.sim.system.step,
+                        self.sim.engine.run_last_step(),
+                    );
+                    self.sim.console.screen_line(&line);
                 }
-                Ok(())
+                // Flushed at every line, so that the log of a run that is
+                // killed or fills the disk holds every line printed.
+                self.sim.console.flush();
+                // Only rank 0 writes the log: every rank learns of a failure.
+                let failed = self.sim.console.log_error();
+                if !self.sim.engine.comm.allreduce_or(failed.is_some()) {
+                    return Ok(());
+                }
+                let m = failed.unwrap_or_else(|| "rank 0 cannot write the log file".into());
+                Err(self.fail(m, None))
             }
             Err(m) => Err(self.fail(format!("thermo output: {m}"), nested)),
         }
@@ -470,6 +484,10 @@ impl RunMonitor for SimMonitor<'_> {
             m.write_dumps(true)?;
             if m.sim.engine.frozen().count() > 0 {
                 let line = m.sim.engine.frozen().describe();
+                m.sim.console.line(&line);
+            }
+            if fresh {
+                let line = crate::run::summary::memory_line(&m.sim.engine, &m.sim.system);
                 m.sim.console.line(&line);
             }
             let header = m.sim.engine.thermo.header();
@@ -554,14 +572,12 @@ impl RunMonitor for SimMonitor<'_> {
     fn finish(
         &mut self,
         engine: &mut Engine,
-        _system: &mut System,
+        system: &mut System,
         summary: &RunSummary,
         post: bool,
     ) -> Result<(), RunError> {
-        if post {
-            for l in thermo::run_footer(summary, &engine.timers, engine.comm.as_ref()) {
-                self.sim.console.line(&l);
-            }
+        for l in crate::run::summary::run_footer(engine, system, summary, post) {
+            self.sim.console.line(&l);
         }
         Ok(())
     }

@@ -64,6 +64,10 @@ pub struct Console {
     pub echo: Echo,
     /// Whether this process writes at all (rank 0 under MPI).
     pub writer: bool,
+    /// The warnings so far, distinct texts in order with their counts.
+    warnings: Vec<(String, usize)>,
+    /// The first error writing the log file, as a message.
+    log_error: Option<String>,
 }
 
 impl Console {
@@ -75,6 +79,8 @@ impl Console {
             log_path: None,
             echo: Echo::Log,
             writer: true,
+            warnings: Vec::new(),
+            log_error: None,
         }
     }
 
@@ -95,10 +101,13 @@ impl Console {
         Ok(())
     }
 
-    /// Closes the log file (flushing it).
+    /// Closes the log file (flushing it; a failure is kept for
+    /// [`Console::log_error`]).
     pub fn close_log(&mut self) {
         if let Some(mut log) = self.log.take() {
-            let _ = log.flush();
+            if let Err(e) = log.flush() {
+                self.keep_log_error(e);
+            }
         }
         self.log_path = None;
     }
@@ -118,7 +127,9 @@ impl Console {
     /// Writes `text` and a newline to the log only.
     pub fn log_line(&mut self, text: &str) {
         if let (true, Some(l)) = (self.writer, self.log.as_mut()) {
-            let _ = writeln!(l, "{text}");
+            if let Err(e) = writeln!(l, "{text}") {
+                self.keep_log_error(e);
+            }
         }
     }
 
@@ -138,18 +149,62 @@ impl Console {
         }
     }
 
-    /// Writes a warning to screen and log (LAMMPS `WARNING:` lines).
+    /// Writes a warning to screen and log (LAMMPS `WARNING:` lines) and
+    /// remembers it for [`Console::warning_summary`].
     pub fn warning(&mut self, text: &str) {
         self.line(&format!("WARNING: {text}"));
+        match self.warnings.iter_mut().find(|(t, _)| t == text) {
+            Some((_, n)) => *n += 1,
+            None => self.warnings.push((text.to_string(), 1)),
+        }
     }
 
-    /// Flushes both sinks.
+    /// The lines that repeat the warnings at the end of the output: `N
+    /// warnings:` and one line per distinct text (with `(xK)` when it came K
+    /// times); nothing when there was none.
+    pub fn warning_summary(&self) -> Vec<String> {
+        let total: usize = self.warnings.iter().map(|(_, n)| n).sum();
+        if total == 0 {
+            return Vec::new();
+        }
+        let mut lines = vec![format!(
+            "{total} warning{}:",
+            if total == 1 { "" } else { "s" }
+        )];
+        for (text, n) in &self.warnings {
+            let times = if *n > 1 {
+                format!(" (x{n})")
+            } else {
+                String::new()
+            };
+            lines.push(format!("  WARNING{times}: {text}"));
+        }
+        lines
+    }
+
+    /// Flushes both sinks; a failure to write the log is kept for
+    /// [`Console::log_error`].
     pub fn flush(&mut self) {
         if let Some(s) = self.screen.as_mut() {
             let _ = s.flush();
         }
         if let Some(l) = self.log.as_mut() {
-            let _ = l.flush();
+            if let Err(e) = l.flush() {
+                self.keep_log_error(e);
+            }
+        }
+    }
+
+    /// The first error met writing the log file (the disk is full, the
+    /// file is `/dev/full`, ...), as a message naming the file; clears it.
+    pub fn log_error(&mut self) -> Option<String> {
+        self.log_error.take()
+    }
+
+    fn keep_log_error(&mut self, e: io::Error) {
+        if self.log_error.is_none() {
+            let path = self.log_path.as_deref().unwrap_or("?");
+            self.log_error = Some(format!("cannot write log file '{path}': {e}"));
         }
     }
 }

@@ -113,8 +113,16 @@ pub struct RunSummary {
     pub loop_seconds: f64,
     /// Atoms at the end (all ranks).
     pub atoms: u64,
-    /// Neighbour-list builds during the loop.
+    /// CPU seconds of this process (all threads) during the loop.
+    pub cpu_seconds: f64,
+    /// Neighbour-list builds during the loop (the set-up's excluded).
     pub rebuilds: u64,
+    /// Builds triggered by the displacement check on the first step it was
+    /// asked after the previous build (LAMMPS's "dangerous builds"); `None`
+    /// under `neigh_modify check no`.
+    pub dangerous: Option<u64>,
+    /// Worker threads of the run.
+    pub threads: usize,
     /// Why the run stopped early, if a fix asked it to.
     pub stopped: Option<String>,
 }
@@ -175,6 +183,7 @@ pub struct Engine {
     steps_since_build: u64,
     last_sort: Option<u64>,
     rebuilds: u64,
+    dangerous: u64,
     skin: f64,
     setup_valid: bool,
 }
@@ -207,6 +216,7 @@ impl Default for Engine {
             steps_since_build: 0,
             last_sort: None,
             rebuilds: 0,
+            dangerous: 0,
             skin: 0.0,
             setup_valid: false,
         }
@@ -403,8 +413,10 @@ impl Engine {
         }
         monitor.setup(self, system, fresh)?;
         let rebuilds_before = self.rebuilds;
+        let dangerous_before = self.dangerous;
         self.timers = Timers::default();
         let started = Instant::now();
+        let cpu_started = super::summary::process_cpu_seconds();
         let mut taken = 0;
         let mut stopped = None;
         while taken < opts.steps {
@@ -441,8 +453,11 @@ impl Engine {
         let summary = RunSummary {
             steps: taken,
             loop_seconds: started.elapsed().as_secs_f64(),
+            cpu_seconds: super::summary::process_cpu_seconds() - cpu_started,
             atoms: self.comm.allreduce_sum(system.atoms.nlocal as f64) as u64,
             rebuilds: self.rebuilds - rebuilds_before,
+            dangerous: (self.neighbor.policy.check).then_some(self.dangerous - dangerous_before),
+            threads: rayon::current_num_threads(),
             stopped,
         };
         monitor.finish(self, system, &summary, opts.post)?;
@@ -701,18 +716,22 @@ impl Engine {
         self.steps_since_build += 1;
         let t = Instant::now();
         let forced = (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
-        let rebuild = pair.is_some() && {
+        let policy = &self.neighbor.policy;
+        let moved = pair.is_some() && !forced && {
             let list = &self.list;
             let x = &system.atoms.x[..system.atoms.nlocal];
             let half = 0.5 * self.skin;
-            forced
-                || self
-                    .neighbor
-                    .policy
-                    .should_rebuild(self.steps_since_build, || {
-                        comm.allreduce_or(list.max_displacement_sq(x) > half * half)
-                    })
+            policy.should_rebuild(self.steps_since_build, || {
+                comm.allreduce_or(list.max_displacement_sq(x) > half * half)
+            })
         };
+        let rebuild = pair.is_some() && (forced || moved);
+        // LAMMPS's "dangerous" build: the check found an atom too far on
+        // the first step it was asked, so it may have been too far before.
+        let first_checked = u64::from(policy.every.max(policy.delay));
+        if moved && policy.check && self.steps_since_build == first_checked {
+            self.dangerous += 1;
+        }
         lap(&mut self.timers.comm, t);
         if rebuild {
             self.reneighbor(system, false)

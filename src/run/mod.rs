@@ -20,6 +20,7 @@ pub mod frozen;
 pub mod monitor;
 pub mod pair;
 pub mod pressure;
+pub mod summary;
 pub mod thermo;
 pub mod threads;
 pub mod virial;

@@ -436,9 +436,13 @@ impl RunMonitor for BasicMonitor<'_> {
         &mut self,
         engine: &mut Engine,
         system: &mut System,
-        _fresh: bool,
+        fresh: bool,
     ) -> Result<(), RunError> {
         write_engine_dumps(engine, system, true)?;
+        if fresh {
+            self.console
+                .line(&super::summary::memory_line(engine, system));
+        }
         let style = engine.thermo.clone();
         let mut ev = EngineEvaluator::new(engine, system, None);
         self.state.start(&mut ev, engine.run_bounds);
@@ -466,8 +470,11 @@ impl RunMonitor for BasicMonitor<'_> {
                 .line(&mut self.state, &mut ev, &mut |w| self.console.warning(w))
                 .map_err(RunError::Output)?;
             self.console.line(&line);
-            if style.flush {
-                self.console.flush();
+            self.console.flush();
+            let failed = self.console.log_error();
+            if engine.comm.allreduce_or(failed.is_some()) {
+                let m = failed.unwrap_or_else(|| "rank 0 cannot write the log file".into());
+                return Err(RunError::Output(m));
             }
         }
         if let Some(why) = &at.engine_stop {
@@ -480,14 +487,12 @@ impl RunMonitor for BasicMonitor<'_> {
     fn finish(
         &mut self,
         engine: &mut Engine,
-        _system: &mut System,
+        system: &mut System,
         summary: &RunSummary,
         post: bool,
     ) -> Result<(), RunError> {
-        if post {
-            for l in thermo::run_footer(summary, &engine.timers, engine.comm.as_ref()) {
-                self.console.line(&l);
-            }
+        for l in super::summary::run_footer(engine, system, summary, post) {
+            self.console.line(&l);
         }
         Ok(())
     }

@@ -20,10 +20,8 @@
 //! which has no virial, `press` and `pxx` ... are the volume-weighted mean
 //! stress instead ([`mean_stress_pressure`]).
 
-use super::engine::Timers;
 use super::monitor::{Evaluator, Quantity};
 use super::pressure;
-use super::RunSummary;
 use crate::comm::Comm;
 use crate::system::atoms::Atoms;
 use crate::system::lattice::Units;
@@ -446,68 +444,6 @@ impl ThermoState {
 /// (0: only the first and last steps).
 pub fn due(step: u64, every: u64, last: bool) -> bool {
     last || (every > 0 && step.is_multiple_of(every))
-}
-
-/// `Loop time of T on P procs for N steps with M atoms`.
-pub fn loop_time_line(summary: &RunSummary, procs: usize) -> String {
-    format!(
-        "Loop time of {} on {procs} procs for {} steps with {} atoms",
-        format_g(summary.loop_seconds, 6),
-        summary.steps,
-        summary.atoms
-    )
-}
-
-/// The lines printed after a run, as LAMMPS prints them: the loop time,
-/// the timing breakdown and the number of neighbour-list builds (set-up
-/// included). Collective (see [`timing_breakdown`]).
-pub fn run_footer(summary: &RunSummary, timers: &Timers, comm: &dyn Comm) -> Vec<String> {
-    let mut lines = vec![loop_time_line(summary, comm.size()), String::new()];
-    lines.extend(timing_breakdown(timers, summary.loop_seconds, comm));
-    lines.push(String::new());
-    lines.push(format!("Neighbor list builds = {}", summary.rebuilds));
-    lines.push(String::new());
-    lines
-}
-
-/// LAMMPS's "MPI task timing breakdown" of a run: per part of the step,
-/// the minimum, mean and maximum over ranks of the seconds spent, the
-/// imbalance `(max / mean - 1)` in percent and the share of the loop time.
-/// Collective (every rank calls it; rank 0 prints the lines).
-pub fn timing_breakdown(timers: &Timers, loop_seconds: f64, comm: &dyn Comm) -> Vec<String> {
-    let parts = timers.parts(loop_seconds);
-    let mine: Vec<f64> = parts.iter().map(|p| p.1).collect();
-    let all = comm.allgather(&mine);
-    let ranks = comm.size();
-    let total = comm.allreduce_sum(loop_seconds) / ranks as f64;
-    let mut lines = vec![
-        format!(
-            "MPI task timing breakdown ({ranks} rank{}):",
-            if ranks == 1 { "" } else { "s" }
-        ),
-        "Section |  min time  |  avg time  |  max time  |%imbal | %total".to_string(),
-        "---------------------------------------------------------------".to_string(),
-    ];
-    for (k, (name, _)) in parts.iter().enumerate() {
-        let column = (0..ranks).map(|r| all[r * parts.len() + k]);
-        let min = column.clone().fold(f64::INFINITY, f64::min);
-        let max = column.clone().fold(0.0, f64::max);
-        let avg = column.sum::<f64>() / ranks as f64;
-        let imbal = if avg > 0.0 {
-            100.0 * (max / avg - 1.0)
-        } else {
-            0.0
-        };
-        let share = if total > 0.0 {
-            100.0 * avg / total
-        } else {
-            0.0
-        };
-        lines.push(format!(
-            "{name:<8}| {min:<10.4} | {avg:<10.4} | {max:<10.4} | {imbal:5.1} | {share:6.2}"
-        ));
-    }
-    lines
 }
 
 /// The volume-weighted mean stress of all atoms, as a pressure tensor

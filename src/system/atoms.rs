@@ -212,6 +212,16 @@ impl Atoms {
         per_atom_fields!(copy);
     }
 
+    /// Bytes of the per-atom arrays of the local and halo atoms (by length,
+    /// so that the figure does not depend on how the arrays grew): the
+    /// atoms' share of LAMMPS's "Per MPI rank memory allocation".
+    pub fn memory_bytes(&self) -> usize {
+        macro_rules! bytes {
+            ($($f:ident),*) => { 0 $( + std::mem::size_of_val(&self.$f[..]) )* };
+        }
+        per_atom_fields!(bytes)
+    }
+
     /// Drops every halo atom.
     pub fn truncate_halo(&mut self) {
         self.truncate(self.nlocal);
