@@ -486,6 +486,9 @@ impl RunMonitor for SimMonitor<'_> {
                 let line = m.sim.engine.frozen().describe();
                 m.sim.console.line(&line);
             }
+            for w in m.sim.engine.take_setup_warnings() {
+                m.sim.console.warning(&w);
+            }
             if fresh {
                 let line = crate::run::summary::memory_line(&m.sim.engine, &m.sim.system);
                 m.sim.console.line(&line);

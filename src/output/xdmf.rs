@@ -83,20 +83,27 @@ pub fn sidecar_path(h5: &Path) -> PathBuf {
 }
 
 /// Writes `text` to `path` through `<path>.tmp` and a rename, so that the
-/// file at `path` is always either the old or the new complete text.
+/// file at `path` is always either the old or the new complete text. When
+/// either fails (a full disk) the temporary file is removed.
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text)
-        .map_err(|e| format!("cannot write XDMF file '{}': {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        format!(
-            "cannot rename '{}' to '{}': {e}",
-            tmp.display(),
-            path.display()
-        )
-    })
+    let result = std::fs::write(&tmp, text)
+        .map_err(|e| format!("cannot write XDMF file '{}': {e}", tmp.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, path).map_err(|e| {
+                format!(
+                    "cannot rename '{}' to '{}': {e}",
+                    tmp.display(),
+                    path.display()
+                )
+            })
+        });
+    if result.is_err() {
+        std::fs::remove_file(&tmp).ok();
+    }
+    result
 }
 
 /// Renders the whole sidecar: one grid per frame of `series`.
@@ -583,6 +590,13 @@ mod tests {
         let missing = dir.join("no-such-dir").join("b.xmf");
         let err = write_atomic(&missing, "x").expect_err("missing directory");
         assert!(err.contains("cannot write XDMF file"), "{err}");
+        // The rename fails (a non-empty directory is in the way): the
+        // temporary file written before goes too.
+        let blocked = dir.join("c.xmf");
+        std::fs::create_dir_all(blocked.join("inside")).expect("blocking dir");
+        let err = write_atomic(&blocked, "x").expect_err("blocked rename");
+        assert!(err.contains("cannot rename"), "{err}");
+        assert!(!dir.join("c.xmf.tmp").exists());
         std::fs::remove_dir_all(&dir).expect("cleanup");
     }
 

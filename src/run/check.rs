@@ -74,6 +74,24 @@ const CHUNK: usize = 4096;
 /// cost little: a position is inside a face that is not fixed for any
 /// finite coordinate (bounds of minus and plus infinity).
 fn all_sound(atoms: &Atoms, domain: Option<&Domain>, density: bool) -> bool {
+    let inside = inside_fixed_faces(domain);
+    let n = atoms.nlocal;
+    let finite = |v: &Vector3<f64>| v.x.is_finite() & v.y.is_finite() & v.z.is_finite();
+    atoms.x[..n]
+        .par_chunks(CHUNK)
+        .zip(atoms.v[..n].par_chunks(CHUNK))
+        .zip(atoms.rho[..n].par_chunks(CHUNK))
+        .all(|((xs, vs), rhos)| {
+            xs.iter().zip(vs).zip(rhos).fold(true, |ok, ((x, v), rho)| {
+                ok & finite(x) & inside(x) & finite(v) & (!density | rho.is_finite())
+            })
+        })
+}
+
+/// Whether a position is inside the fixed faces of `domain` (every position
+/// is, without a domain): bounds of minus and plus infinity for the faces
+/// that are not fixed.
+fn inside_fixed_faces(domain: Option<&Domain>) -> impl Fn(&Vector3<f64>) -> bool + Sync {
     let mut lo = Vector3::repeat(f64::NEG_INFINITY);
     let mut hi = Vector3::repeat(f64::INFINITY);
     if let Some(domain) = domain {
@@ -87,20 +105,28 @@ fn all_sound(atoms: &Atoms, domain: Option<&Domain>, density: bool) -> bool {
             }
         }
     }
-    let n = atoms.nlocal;
-    let finite = |v: &Vector3<f64>| v.x.is_finite() & v.y.is_finite() & v.z.is_finite();
-    let inside = |x: &Vector3<f64>| {
+    move |x: &Vector3<f64>| {
         (x.x >= lo.x) & (x.y >= lo.y) & (x.z >= lo.z) & (x.x < hi.x) & (x.y < hi.y) & (x.z < hi.z)
-    };
-    atoms.x[..n]
-        .par_chunks(CHUNK)
-        .zip(atoms.v[..n].par_chunks(CHUNK))
-        .zip(atoms.rho[..n].par_chunks(CHUNK))
-        .all(|((xs, vs), rhos)| {
-            xs.iter().zip(vs).zip(rhos).fold(true, |ok, ((x, v), rho)| {
-                ok & finite(x) & inside(x) & finite(v) & (!density | rho.is_finite())
-            })
-        })
+    }
+}
+
+/// Whether some local atom lies beyond a fixed face of `domain`.
+pub fn any_outside_fixed_faces(atoms: &Atoms, domain: Option<&Domain>) -> bool {
+    let inside = inside_fixed_faces(domain);
+    !atoms.x[..atoms.nlocal].par_iter().all(|x| inside(x))
+}
+
+/// Drops the local atoms beyond a fixed face of `domain` (LAMMPS loses
+/// them at the next migration; `thermo_modify lost` says whether that is an
+/// error). Halo atoms must be dropped first. Returns how many went.
+pub fn drop_outside_fixed_faces(atoms: &mut Atoms, domain: &Domain) -> usize {
+    let inside = inside_fixed_faces(Some(domain));
+    let outside: Vec<bool> = atoms.x[..atoms.nlocal].iter().map(|x| !inside(x)).collect();
+    let gone = outside.iter().filter(|&&o| o).count();
+    if gone > 0 {
+        atoms.retain_local(&outside);
+    }
+    gone
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@
 //!    of the fixes' limits (unchanged when no fix limits it); thermo; stop
 //!    requests.
 
-use super::check::check_atoms;
+use super::check::{any_outside_fixed_faces, check_atoms, drop_outside_fixed_faces};
 use super::compute::Compute;
 use super::fix::{Fix, FixContext, Hooks};
 use super::frozen::{Frozen, Readers};
@@ -184,6 +184,8 @@ pub struct Engine {
     last_sort: Option<u64>,
     rebuilds: u64,
     dangerous: u64,
+    /// Warnings of the last set-up ([`super::guards`]), for the monitor.
+    setup_warnings: Vec<String>,
     skin: f64,
     setup_valid: bool,
 }
@@ -217,6 +219,7 @@ impl Default for Engine {
             last_sort: None,
             rebuilds: 0,
             dangerous: 0,
+            setup_warnings: Vec::new(),
             skin: 0.0,
             setup_valid: false,
         }
@@ -316,6 +319,12 @@ impl Engine {
     /// pairs of frozen atoms out (the reader should be warned).
     pub fn frozen_forces_read(&mut self) -> bool {
         self.frozen.warn_once()
+    }
+
+    /// The warnings of the last set-up (a fixed time step above the
+    /// stability limit, an initial density far from `rho0`), emptied.
+    pub fn take_setup_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.setup_warnings)
     }
 
     /// The skin in use (after the set-up of a run).
@@ -539,10 +548,30 @@ impl Engine {
             self.comm.as_ref(),
             |f, ctx| f.setup_post_force(ctx),
         );
-        check_atoms(&system.atoms, system.domain.as_ref(), system.step, true)?;
-        self.update_dt(system)?;
+        check_atoms(&system.atoms, self.fixed_faces(system), system.step, true)?;
+        let limited = self.update_dt(system)?;
+        if let Some(pair) = self.pair.as_deref() {
+            let (atoms, comm) = (&system.atoms, self.comm.as_ref());
+            self.setup_warnings = super::guards::density_warnings(pair, atoms, comm);
+            if !limited {
+                let fixed = super::guards::fixed_dt_warning(pair, atoms, comm, system.dt);
+                self.setup_warnings.extend(fixed);
+            }
+        }
         self.setup_valid = true;
         Ok(())
+    }
+
+    /// Whether atoms beyond a fixed face are lost (`thermo_modify lost warn`
+    /// or `ignore`) rather than an error.
+    fn loses_atoms(&self) -> bool {
+        self.thermo.lost != super::thermo::Lost::Error
+    }
+
+    /// The domain whose fixed faces the checks of the step enforce: none
+    /// when atoms beyond them are lost at the next rebuild instead.
+    fn fixed_faces<'a>(&self, system: &'a System) -> Option<&'a Domain> {
+        system.domain.as_ref().filter(|_| !self.loses_atoms())
     }
 
     /// Wraps and migrates atoms, shrink-wraps the box, sorts (now and then),
@@ -555,6 +584,9 @@ impl Engine {
         let Some(domain) = system.domain.as_mut() else {
             return Err(RunError::Setup("no simulation box".into()));
         };
+        if self.loses_atoms() {
+            drop_outside_fixed_faces(atoms, domain);
+        }
         shrink_wrap(domain, atoms, self.comm.as_ref()).map_err(|m| RunError::Unstable {
             step,
             tag: 0,
@@ -711,11 +743,18 @@ impl Engine {
             |f, c| f.post_integrate(c),
         );
         lap(&mut self.timers.modify, t);
-        check_atoms(&system.atoms, system.domain.as_ref(), next, false)?;
+        check_atoms(&system.atoms, self.fixed_faces(system), next, false)?;
 
         self.steps_since_build += 1;
         let t = Instant::now();
-        let forced = (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
+        // An atom beyond a fixed face is dropped by the rebuild.
+        let lost = self.loses_atoms()
+            && comm.allreduce_or(any_outside_fixed_faces(
+                &system.atoms,
+                system.domain.as_ref(),
+            ));
+        let forced =
+            lost || (self.reneighbor_every.iter()).any(|&n| n > 0 && next.is_multiple_of(n));
         let policy = &self.neighbor.policy;
         let moved = pair.is_some() && !forced && {
             let list = &self.list;
@@ -725,7 +764,7 @@ impl Engine {
                 comm.allreduce_or(list.max_displacement_sq(x) > half * half)
             })
         };
-        let rebuild = pair.is_some() && (forced || moved);
+        let rebuild = lost || (pair.is_some() && (forced || moved));
         // LAMMPS's "dangerous" build: the check found an atom too far on
         // the first step it was asked, so it may have been too far before.
         let first_checked = u64::from(policy.every.max(policy.delay));
@@ -798,15 +837,16 @@ impl Engine {
             |f, c| f.end_of_step(c),
         );
         lap(&mut self.timers.modify, t);
-        check_atoms(&system.atoms, system.domain.as_ref(), next, true)?;
+        check_atoms(&system.atoms, self.fixed_faces(system), next, true)?;
         let t = Instant::now();
         let updated = self.update_dt(system);
         lap(&mut self.timers.modify, t);
-        updated
+        updated.map(|_| ())
     }
 
-    /// The new time step: the global minimum of the fixes' limits.
-    fn update_dt(&mut self, system: &mut System) -> Result<(), RunError> {
+    /// The new time step: the global minimum of the fixes' limits. Returns
+    /// whether some fix limits it (false: the step is `timestep`'s).
+    fn update_dt(&mut self, system: &mut System) -> Result<bool, RunError> {
         let mut limit = f64::INFINITY;
         let mut any = false;
         for fix in &self.fixes {
@@ -826,7 +866,7 @@ impl Engine {
         let mut v = [limit, if any { -1.0 } else { 0.0 }];
         self.comm.allreduce_slice(&mut v, ReduceOp::Min);
         if v[1] == 0.0 {
-            return Ok(());
+            return Ok(false);
         }
         let dt = v[0];
         if dt.is_finite() {
@@ -839,7 +879,7 @@ impl Engine {
             }
             system.dt = dt;
         }
-        Ok(())
+        Ok(true)
     }
 
     fn stop_request(&mut self, system: &mut System) -> Option<String> {

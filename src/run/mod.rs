@@ -17,6 +17,7 @@ pub mod engine;
 pub mod fix;
 pub mod fix_state;
 pub mod frozen;
+pub mod guards;
 pub mod monitor;
 pub mod pair;
 pub mod pressure;

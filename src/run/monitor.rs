@@ -439,6 +439,9 @@ impl RunMonitor for BasicMonitor<'_> {
         fresh: bool,
     ) -> Result<(), RunError> {
         write_engine_dumps(engine, system, true)?;
+        for w in engine.take_setup_warnings() {
+            self.console.warning(&w);
+        }
         if fresh {
             self.console
                 .line(&super::summary::memory_line(engine, system));

@@ -134,6 +134,15 @@ pub trait Pair: Send + Sync {
         TimestepLimits::UNLIMITED
     }
 
+    /// For styles whose density is a kernel sum over neighbours written to
+    /// `Atoms::rho_sum` (Eq. 13): the reference density `rho0` of each
+    /// type (index `type - 1`; `None` for types it does not check, such as
+    /// walls), which the sum should give for the initial packing. The run
+    /// warns at its set-up when it does not (default: no such types).
+    fn summation_rho0(&self) -> Vec<Option<f64>> {
+        Vec::new()
+    }
+
     /// The cutoff of the [`PairContext::near`] list the passes read, if
     /// any: the engine builds it once per force evaluation (default: none).
     fn near_cutoff(&self) -> Option<f64> {

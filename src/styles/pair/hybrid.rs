@@ -254,6 +254,13 @@ impl Pair for Hybrid {
             .fold(TimestepLimits::UNLIMITED, TimestepLimits::min_with)
     }
 
+    fn summation_rho0(&self) -> Vec<Option<f64>> {
+        (self.subs.iter())
+            .map(|s| s.summation_rho0())
+            .find(|r| r.iter().any(Option::is_some))
+            .unwrap_or_default()
+    }
+
     fn describe(&self) -> String {
         let subs: Vec<String> = self.subs.iter().map(|s| s.describe()).collect();
         format!("{}: {}", self.style(), subs.join("; "))

@@ -1496,6 +1496,17 @@ impl Pair for SphGranular {
         }
     }
 
+    /// The grains' `rho0` (walls are left out: their reference density is
+    /// `rho0_factor rho0` by design and their sum lacks the outer side).
+    fn summation_rho0(&self) -> Vec<Option<f64>> {
+        (self.types.iter())
+            .map(|t| {
+                let t = t.as_ref()?;
+                t.wall.is_none().then(|| t.material.eos().rho0())
+            })
+            .collect()
+    }
+
     fn timestep_limits(&self, atoms: &Atoms, groupbit: u32) -> TimestepLimits {
         (0..atoms.nlocal)
             .into_par_iter()
