@@ -68,7 +68,7 @@
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use hdf5::types::{FixedUnicode, TypeDescriptor};
+use hdf5::types::{FixedAscii, FixedUnicode, TypeDescriptor};
 use hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
 use nalgebra::{Matrix3, Vector3};
 
@@ -76,6 +76,9 @@ use super::xdmf::{self, XdmfField, XdmfNumber, XdmfSeries};
 
 /// H5MD version written to `/h5md/version`.
 pub const H5MD_VERSION: [i32; 2] = [1, 1];
+
+/// Version of H5MD's units module written to `/h5md/modules/units`.
+pub const UNITS_MODULE_VERSION: [i32; 2] = [1, 0];
 
 /// Largest number of atoms in one chunk of a `value` dataset.
 pub const CHUNK_ATOMS: usize = 1 << 16;
@@ -200,9 +203,13 @@ pub struct Frame<'a> {
     pub extras: &'a [ExtraField<'a>],
 }
 
-/// Unit strings of the standard elements.
+/// Unit strings of the standard elements, and the unit system they belong
+/// to (H5MD's units module).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Units {
+    /// `system` of `/h5md/modules/units` (`"SI"`); empty: no units module
+    /// (and, by the callers' convention, no unit strings).
+    pub system: String,
     /// Length (positions, box).
     pub length: String,
     /// Time.
@@ -217,6 +224,7 @@ impl Default for Units {
     /// SI: `m`, `s`, `m s-1`, `N`.
     fn default() -> Self {
         Units {
+            system: "SI".to_string(),
             length: "m".to_string(),
             time: "s".to_string(),
             velocity: "m s-1".to_string(),
@@ -355,15 +363,16 @@ impl H5mdWriter {
         let ctx = |e: hdf5::Error| format!("H5MD dump '{}': {e}", path.display());
         check_name("particle group", group_name)?;
         let units = &options.units;
-        for (what, text) in [
-            ("the author", &options.author),
+        let unit_texts = [
             ("the length unit", &units.length),
             ("the time unit", &units.time),
             ("the velocity unit", &units.velocity),
             ("the force unit", &units.force),
-        ] {
-            check_text(what, text).map_err(|e| format!("H5MD dump '{}': {e}", path.display()))?;
-        }
+            ("the unit system", &units.system),
+        ];
+        let checked = check_text("the author", &options.author)
+            .and_then(|()| (unit_texts.iter()).try_for_each(|(what, text)| check_unit(what, text)));
+        checked.map_err(|e| format!("H5MD dump '{}': {e}", path.display()))?;
         let h5_name = h5_file_name(&path)?;
         if options.xdmf {
             let xmf = xdmf::sidecar_path(&path);
@@ -396,6 +405,21 @@ impl H5mdWriter {
         let creator = h5md.create_group("creator").map_err(ctx)?;
         str_attr(&creator, "name", "talus").map_err(ctx)?;
         str_attr(&creator, "version", env!("CARGO_PKG_VERSION")).map_err(ctx)?;
+        if !units.system.is_empty() {
+            // H5MD 1.1 units module 1.0: the unit attributes below are
+            // strings of this system.
+            let module = h5md
+                .create_group("modules")
+                .and_then(|m| m.create_group("units"))
+                .map_err(ctx)?;
+            module
+                .new_attr::<i32>()
+                .shape(2)
+                .create("version")
+                .and_then(|a| a.write(&UNITS_MODULE_VERSION[..]))
+                .map_err(ctx)?;
+            unit_attr(&module, "system", &units.system).map_err(ctx)?;
+        }
         file.create_group("particles")
             .and_then(|p| p.create_group(group_name))
             .map_err(ctx)?;
@@ -538,7 +562,7 @@ impl H5mdWriter {
         }
         for (i, extra) in frame.extras.iter().enumerate() {
             check_name("extra field", extra.name).map_err(|e| self.err(&e))?;
-            check_text(&format!("the unit of '{}'", extra.name), extra.unit)
+            check_unit(&format!("the unit of '{}'", extra.name), extra.unit)
                 .map_err(|e| self.err(&e))?;
             if RESERVED.contains(&extra.name) {
                 return Err(self.err(&format!(
@@ -662,7 +686,7 @@ impl H5mdWriter {
             ] {
                 let ds = sim_box.new_dataset::<f64>().shape(d).create(name)?;
                 ds.write(&values[..d])?;
-                str_attr(&ds, "unit", length)?;
+                unit_attr(&ds, "unit", length)?;
             }
             return Ok(None);
         }
@@ -780,7 +804,9 @@ fn create_clock(group: &Group, time_unit: &str) -> hdf5::Result<(Dataset, Datase
         .chunk(vec![CHUNK_FRAMES])
         .shape(vec![Extent::resizable(0)])
         .create("time")?;
-    str_attr(&time, "unit", time_unit)?;
+    if !time_unit.is_empty() {
+        unit_attr(&time, "unit", time_unit)?;
+    }
     Ok((step, time))
 }
 
@@ -842,7 +868,7 @@ impl Elements<'_> {
             .chunk_cache(521, 2 * chunk_bytes, 1.0)
             .create("value")?;
         if !unit.is_empty() {
-            str_attr(&ds, "unit", unit)?;
+            unit_attr(&ds, "unit", unit)?;
         }
         Ok(ds)
     }
@@ -856,7 +882,7 @@ impl Elements<'_> {
             .chunk(vec![CHUNK_FRAMES, d])
             .shape(vec![Extent::resizable(0), Extent::fixed(d)])
             .create("value")?;
-        str_attr(&ds, "unit", unit)?;
+        unit_attr(&ds, "unit", unit)?;
         Ok(ds)
     }
 }
@@ -1013,6 +1039,28 @@ fn str_attr(loc: &Location, name: &str, value: &str) -> hdf5::Result<()> {
         .shape(())
         .create(name)?
         .write_scalar(&text)
+}
+
+/// A scalar fixed-length ASCII string attribute, as H5MD's units module
+/// has its `unit` and `system` attributes (the text is ASCII, checked by
+/// [`check_unit`]).
+fn unit_attr(loc: &Location, name: &str, value: &str) -> hdf5::Result<()> {
+    let text = FixedAscii::<MAX_STRING>::from_ascii(value.as_bytes())
+        .map_err(|_| hdf5::Error::from(format!("unit '{value}' is not ASCII text")))?;
+    loc.new_attr_builder()
+        .empty_as(&TypeDescriptor::FixedAscii(value.len().max(1)))
+        .shape(())
+        .create(name)?
+        .write_scalar(&text)
+}
+
+/// A unit string: ASCII text (H5MD's units module).
+fn check_unit(what: &str, text: &str) -> Result<(), String> {
+    check_text(what, text)?;
+    if !text.is_ascii() {
+        return Err(format!("{what} '{text}' must be ASCII text"));
+    }
+    Ok(())
 }
 
 /// A `[len]` array attribute of fixed-length strings.
@@ -1180,9 +1228,14 @@ impl H5mdReader {
         {
             return Ok(None);
         }
-        ds.attr("unit")
-            .and_then(|a| a.read_scalar::<FixedUnicode<MAX_STRING>>())
-            .map(|s| Some(s.as_str().to_string()))
+        let attr = ds.attr("unit").map_err(|e| self.error(element, e))?;
+        // ASCII as the units module says; UTF-8 as older talus files have.
+        (attr.read_scalar::<FixedAscii<MAX_STRING>>())
+            .map(|s| s.as_str().to_string())
+            .or_else(|_| {
+                (attr.read_scalar::<FixedUnicode<MAX_STRING>>()).map(|s| s.as_str().to_string())
+            })
+            .map(Some)
             .map_err(|e| self.error(element, e))
     }
 
@@ -1413,6 +1466,22 @@ mod tests {
             .to_string()
     }
 
+    /// A `unit` or `system` attribute: fixed-length ASCII (units module).
+    fn ascii_attr(loc: &Location, name: &str) -> String {
+        let attr = loc.attr(name).expect("attribute");
+        assert!(
+            matches!(
+                attr.dtype().and_then(|t| t.to_descriptor()),
+                Ok(TypeDescriptor::FixedAscii(_))
+            ),
+            "{name} is not a fixed-length ASCII string"
+        );
+        (attr.read_scalar::<FixedAscii<MAX_STRING>>())
+            .expect("ASCII attribute")
+            .as_str()
+            .to_string()
+    }
+
     fn dtype(ds: &Dataset) -> String {
         ds.dtype()
             .and_then(|t| t.to_descriptor())
@@ -1473,6 +1542,12 @@ mod tests {
         let creator = h5md.group("creator").expect("creator");
         assert_eq!(text_attr(&creator, "name"), "talus");
         assert_eq!(text_attr(&creator, "version"), env!("CARGO_PKG_VERSION"));
+        let module = h5md.group("modules/units").expect("units module");
+        let module_version: Vec<i32> = (module.attr("version"))
+            .and_then(|a| a.read_raw())
+            .expect("module version");
+        assert_eq!(module_version, UNITS_MODULE_VERSION);
+        assert_eq!(ascii_attr(&module, "system"), "SI");
 
         let g = file.group("particles/all").expect("group");
         let sim_box = g.group("box").expect("box");
@@ -1524,7 +1599,7 @@ mod tests {
                 .contains(&"unit".to_string());
             assert_eq!(has_unit, unit.is_some(), "{name}");
             if let Some(unit) = unit {
-                assert_eq!(text_attr(&ds, "unit"), *unit, "{name}");
+                assert_eq!(ascii_attr(&ds, "unit"), *unit, "{name}");
             }
             assert_eq!(
                 dtype(&g.dataset(&format!("{name}/step")).expect("step")),
@@ -1548,7 +1623,7 @@ mod tests {
         assert_eq!(step.read_raw::<i64>().expect("steps"), [0, 10, 20]);
         let time = g.dataset("position/time").expect("time");
         assert_eq!(time.read_raw::<f64>().expect("times"), [0.0, 0.125, 0.5]);
-        assert_eq!(text_attr(&time, "unit"), "s");
+        assert_eq!(ascii_attr(&time, "unit"), "s");
 
         // Values, including the row-major order of the (asymmetric) tensor.
         let stress = g

@@ -178,6 +178,7 @@ mod writer {
         match style {
             UnitStyle::Si => Units::default(),
             _ => Units {
+                system: String::new(),
                 length: String::new(),
                 time: String::new(),
                 velocity: String::new(),
@@ -186,13 +187,20 @@ mod writer {
         }
     }
 
+    /// The author of a dump without `author NAME`: the login name from the
+    /// environment (`USER`, else `LOGNAME`), else `unknown`.
+    pub(super) fn author_from_environment(var: impl Fn(&str) -> Option<String>) -> String {
+        ["USER", "LOGNAME"]
+            .iter()
+            .find_map(|k| var(k).filter(|v| !v.trim().is_empty()))
+            .unwrap_or_else(|| "unknown".to_string())
+    }
+
     pub(super) fn create(da: &DumpArgs, elements: Elements) -> Result<Box<dyn Dump>> {
         let writer = if da.defined.writer() {
             let options = H5mdOptions {
-                author: elements
-                    .author
-                    .clone()
-                    .unwrap_or_else(|| "unknown".to_string()),
+                author: (elements.author.clone())
+                    .unwrap_or_else(|| author_from_environment(|k| std::env::var(k).ok())),
                 units: units(da.system.units),
                 fixed_box: false,
                 xdmf: true,
@@ -404,5 +412,30 @@ mod writer {
             };
             writer.append_frame(&h5frame)
         }
+    }
+}
+
+#[cfg(all(test, feature = "hdf5"))]
+mod tests {
+    use super::writer::author_from_environment;
+
+    #[test]
+    fn the_author_comes_from_user_then_logname() {
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                (pairs.iter())
+                    .find(|(name, _)| *name == k)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        assert_eq!(
+            author_from_environment(env(&[("USER", "ada"), ("LOGNAME", "bob")])),
+            "ada"
+        );
+        assert_eq!(
+            author_from_environment(env(&[("USER", " "), ("LOGNAME", "bob")])),
+            "bob"
+        );
+        assert_eq!(author_from_environment(env(&[])), "unknown");
     }
 }
