@@ -24,7 +24,7 @@ import paper_figures as figs
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 INPUTS = os.path.join(ROOT, "inputs", "paper")
 
-# Published numbers (PAPER-NOTES.md, Table 3 of the paper).
+# Published numbers (Table 3 of Hurley & Andrade 2017).
 PAPER_EXPONENTS = {
     ("grit", "no"): (0.54, 0.75),
     ("glass", "no"): (0.64, 0.71),
