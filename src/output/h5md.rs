@@ -650,6 +650,7 @@ impl H5mdWriter {
             series: XdmfSeries {
                 h5_name: self.h5_name.clone(),
                 n_atoms: n,
+                counts: Vec::new(),
                 dimension: d,
                 position: format!("{base}/position/value"),
                 fields: el.fields,
@@ -705,6 +706,9 @@ impl H5mdWriter {
         };
         layout.series.times.push(frame.time);
         layout.series.steps.push(frame.step);
+        // Padding rows come after the frame's atoms: the grid stops there.
+        let atoms = frame.id.iter().take_while(|&&id| id != PAD_ID).count();
+        layout.series.counts.push(atoms);
         xdmf::write_atomic(&xmf, &xdmf::render(&layout.series))
             .map_err(|e| format!("H5MD dump '{}': {e}", self.path.display()))
     }
@@ -1952,6 +1956,26 @@ mod tests {
         assert!(stress[9 * (N - 1)..].iter().all(|c| c.is_nan()));
         let (_, species) = reader.read_i64("species", 1).expect("species");
         assert_eq!(species[N - 1], 0);
+        // The sidecar's grids stop before the padding rows: N, N - 1 and 0
+        // points, every slab of a grid selecting the frame's atoms only.
+        let text = std::fs::read_to_string(xdmf::sidecar_path(&path)).expect("sidecar");
+        let points: Vec<&str> = text
+            .lines()
+            .filter_map(|l| l.split("NumberOfElements=\"").nth(1))
+            .map(|r| r.split('"').next().unwrap_or(""))
+            .collect();
+        assert_eq!(
+            points,
+            [N.to_string(), (N - 1).to_string(), "0".to_string()]
+        );
+        if let Some(parsed) = check_sidecar(&path, true) {
+            let per_grid = parsed.slabs.len() / 3;
+            for (k, slab) in parsed.slabs.iter().enumerate() {
+                let atoms = [N, N - 1, 0][k / per_grid];
+                assert_eq!(slab.count[1], atoms, "slab {k}");
+                assert_eq!(slab.source.dims[1], N, "slab {k}");
+            }
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -62,8 +62,11 @@ pub struct XdmfSeries {
     /// The HDF5 file as the `.xmf` refers to it (a path relative to the
     /// directory of the `.xmf`; normally just the file name).
     pub h5_name: String,
-    /// Number of atoms (constant over the series).
+    /// Rows of the datasets (constant over the series).
     pub n_atoms: usize,
+    /// Atoms of each frame (at most `n_atoms`): a frame with fewer atoms
+    /// has padding rows after them, which its grid leaves out.
+    pub counts: Vec<usize>,
     /// Dimension of the positions (2 or 3).
     pub dimension: usize,
     /// Dataset of the positions, shape `[frames, atoms, dimension]`.
@@ -74,6 +77,15 @@ pub struct XdmfSeries {
     pub times: Vec<f64>,
     /// Time step number of each frame (used in the grid names).
     pub steps: Vec<i64>,
+}
+
+impl XdmfSeries {
+    /// Atoms of `frame` (all rows when its count is not known).
+    fn atoms_of(&self, frame: usize) -> usize {
+        self.counts
+            .get(frame)
+            .map_or(self.n_atoms, |&c| c.min(self.n_atoms))
+    }
 }
 
 /// The sidecar of an HDF5 file: the same path with extension `.xmf`
@@ -121,9 +133,10 @@ pub fn render(series: &XdmfSeries) -> String {
     out
 }
 
-/// One `Uniform` grid: time, topology, geometry and attributes of `frame`.
+/// One `Uniform` grid: time, topology, geometry and attributes of `frame`,
+/// over the frame's own atoms (the first `counts[frame]` rows).
 fn render_frame(out: &mut String, series: &XdmfSeries, frame: usize, n_frames: usize) {
-    let n = series.n_atoms;
+    let n = series.atoms_of(frame);
     // `write!` into a String cannot fail.
     let _ = writeln!(
         out,
@@ -143,6 +156,7 @@ fn render_frame(out: &mut String, series: &XdmfSeries, frame: usize, n_frames: u
         number: XdmfNumber::Float64,
         frame,
         n_frames,
+        rows: series.n_atoms,
         n_atoms: n,
         per_atom: &[series.dimension],
         component: None,
@@ -169,7 +183,8 @@ fn render_field(
         number: field.number,
         frame,
         n_frames,
-        n_atoms: series.n_atoms,
+        rows: series.n_atoms,
+        n_atoms: series.atoms_of(frame),
         per_atom: &field.per_atom,
         component,
     };
@@ -227,14 +242,15 @@ fn component_suffix(index: &[usize]) -> String {
     }
 }
 
-/// A hyperslab of a `[frames, atoms, per_atom...]` dataset: one frame, all
-/// atoms, and either every component or a single one.
+/// A hyperslab of a `[frames, rows, per_atom...]` dataset: one frame, its
+/// first `n_atoms` rows, and either every component or a single one.
 struct Slab<'a> {
     h5_name: &'a str,
     dataset: &'a str,
     number: XdmfNumber,
     frame: usize,
     n_frames: usize,
+    rows: usize,
     n_atoms: usize,
     per_atom: &'a [usize],
     component: Option<Vec<usize>>,
@@ -255,7 +271,7 @@ impl Slab<'_> {
                 count.extend_from_slice(self.per_atom);
             }
         }
-        let mut full = vec![self.n_frames, self.n_atoms];
+        let mut full = vec![self.n_frames, self.rows];
         full.extend_from_slice(self.per_atom);
         let _ = writeln!(
             out,
@@ -467,6 +483,7 @@ mod tests {
         XdmfSeries {
             h5_name: "dump&1.h5".to_string(),
             n_atoms: 4,
+            counts: vec![4; n_frames],
             dimension,
             position: "/particles/all/position/value".to_string(),
             fields: vec![
