@@ -31,6 +31,8 @@ pub enum Requirement {
     Avx2,
     /// The build's `hdf5` feature.
     Hdf5Feature,
+    /// meshio from PyPI (`scripts/lib/meshio-venv.sh`).
+    Meshio,
 }
 
 impl Requirement {
@@ -43,6 +45,7 @@ impl Requirement {
             Self::Python3 => "python3",
             Self::Avx2 => "avx2",
             Self::Hdf5Feature => "hdf5-feature",
+            Self::Meshio => "meshio",
         }
     }
 

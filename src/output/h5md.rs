@@ -17,6 +17,8 @@
 //!               /species       step, time, value int32 [F][N]
 //!               /id            step, time, value int64 [F][N]
 //!               /<extra>       step, time, value float64 [F][N], [F][N][D] or [F][N][3][3]
+//! /xdmf/vertices               int64 [N][1]  (with the XDMF sidecar)
+//!      /frame_<k>/...          virtual datasets of frame k's atoms
 //! ```
 //! Atoms are stored in the order given (the engine sorts them by tag).
 //! `value` datasets carry a `unit` attribute where a unit applies, and so
@@ -51,9 +53,11 @@
 //! `HDF5_USE_FILE_LOCKING=FALSE`; the frames they then see are the flushed
 //! ones listed in the sidecar.
 //!
-//! The XDMF sidecar (see [`super::xdmf`]) holds about 0.4 kB per field and
-//! frame and is rewritten after every frame: for series of many thousands
-//! of frames, set [`H5mdOptions::xdmf`] to false.
+//! The XDMF sidecar (see [`super::xdmf`]) holds about 0.3 kB per field and
+//! frame and is rewritten after every frame; it reads the views of
+//! `/xdmf/frame_<k>`, virtual datasets of each frame's atoms written with
+//! the frame (a few kB of metadata each): for series of many thousands of
+//! frames, set [`H5mdOptions::xdmf`] to false.
 //!
 //! # Restrictions
 //! The number of atoms `N`, the dimension, the optional elements and the
@@ -69,7 +73,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use hdf5::types::{FixedAscii, FixedUnicode, TypeDescriptor};
-use hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
+use hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Hyperslab, Location, SliceOrIndex};
 use nalgebra::{Matrix3, Vector3};
 
 use super::xdmf::{self, XdmfField, XdmfNumber, XdmfSeries};
@@ -494,6 +498,7 @@ impl H5mdWriter {
             // The count goes out in a second flush, so that it never names
             // a frame whose data the first one has not written.
             write_frame(layout, frame, &species, n)
+                .and_then(|()| self.write_views(layout, frame, n))
                 .and_then(|()| self.file.flush())
                 .and_then(|()| layout.flushed.write_scalar(&(n as u64 + 1)))
                 .and_then(|()| self.file.flush())
@@ -632,6 +637,14 @@ impl H5mdWriter {
             .map(|e| el.element::<f64>(e.name, &e.data.kind().per_atom(d), e.unit))
             .collect::<hdf5::Result<Vec<_>>>()?;
         let box_values = self.create_box(&el, frame, &units.length)?;
+        if self.options.xdmf {
+            let vertices: Vec<i64> = (0..n as i64).collect();
+            (self.file.create_group(xdmf::XDMF_GROUP)?)
+                .new_dataset::<i64>()
+                .shape([n, 1])
+                .create("vertices")?
+                .write_raw(&vertices)?;
+        }
         let flushed = group.new_attr::<u64>().create(FLUSHED_FRAMES)?;
         flushed.write_scalar(&0u64)?;
         Ok(Layout {
@@ -696,6 +709,51 @@ impl H5mdWriter {
         Ok(Some((edges, offset)))
     }
 
+    /// The virtual datasets of frame `k` that the sidecar's grid reads
+    /// ([`xdmf::frame_views`]): the frame's rows of the H5MD datasets, up
+    /// to the first padding row.
+    fn write_views(&self, layout: &Layout, frame: &Frame, k: usize) -> hdf5::Result<()> {
+        if !self.options.xdmf {
+            return Ok(());
+        }
+        let mut series = layout.series.clone();
+        series.counts.truncate(k);
+        series
+            .counts
+            .push(frame.id.iter().take_while(|&&id| id != PAD_ID).count());
+        let group = self.file.create_group(&xdmf::frame_group(k))?;
+        for view in xdmf::frame_views(&series, k) {
+            let source = self.file.dataset(&view.source)?;
+            let mut extents = source.shape();
+            if view.role != xdmf::Role::Topology {
+                // One frame more than written, so that the selection of
+                // frame 0 of 1 is not taken for the whole growing dataset.
+                extents[0] += 1;
+            }
+            let slab: Vec<SliceOrIndex> = (view.start.iter().zip(&view.count))
+                .map(|(&start, &count)| SliceOrIndex::SliceCount {
+                    start,
+                    step: 1,
+                    count,
+                    block: 1,
+                })
+                .collect();
+            (group.new_dataset_builder())
+                .empty_as(&source.dtype()?.to_descriptor()?)
+                .shape(view.shape.clone())
+                .virtual_map(
+                    ".",
+                    &view.source,
+                    extents,
+                    Hyperslab::from(slab),
+                    view.shape.clone(),
+                    ..,
+                )
+                .create(view.name.as_str())?;
+        }
+        Ok(())
+    }
+
     fn write_xdmf(&mut self, frame: &Frame) -> Result<(), String> {
         if !self.options.xdmf {
             return Ok(());
@@ -706,7 +764,7 @@ impl H5mdWriter {
         };
         layout.series.times.push(frame.time);
         layout.series.steps.push(frame.step);
-        // Padding rows come after the frame's atoms: the grid stops there.
+        // Padding rows come after the frame's atoms: its views stop there.
         let atoms = frame.id.iter().take_while(|&&id| id != PAD_ID).count();
         layout.series.counts.push(atoms);
         xdmf::write_atomic(&xmf, &xdmf::render(&layout.series))
@@ -1496,36 +1554,49 @@ mod tests {
     /// Every dataset a sidecar points at exists with the declared shape
     /// (frame axis at least as long), and each hyperslab selects one
     /// frame inside it. Returns the parse, or None when python3 is missing.
+    /// Parses the sidecar of `h5` and checks every data item against the
+    /// file: it names a dataset of this file (a view) with the item's
+    /// dimensions, whose values are the rows of the frame's atoms of the
+    /// dataset it maps. `exact`: the sidecar lists every frame of the file.
     fn check_sidecar(h5: &Path, exact: bool) -> Option<crate::output::xdmf::checks::Parsed> {
         let text = std::fs::read_to_string(xdmf::sidecar_path(h5)).expect("sidecar exists");
         let parsed = parse_with_python(&text)?;
+        assert_eq!(parsed.version, "3.0");
         let file = File::open(h5).expect("open h5");
         let name = h5.file_name().expect("name").to_string_lossy().into_owned();
-        let per_grid = parsed.slabs.len() / parsed.frames.max(1);
-        for (k, slab) in parsed.slabs.iter().enumerate() {
-            let (file_part, path) = slab.source.target.split_once(":/").expect("file:/path");
+        let frames = file
+            .dataset("particles/all/position/step")
+            .map(|d| d.shape()[0])
+            .unwrap_or(parsed.frames);
+        if exact {
+            assert_eq!(parsed.frames, frames);
+        }
+        for item in &parsed.items {
+            let (file_part, path) = item.target.split_once(":/").expect("file:/path");
             assert_eq!(file_part, name);
-            let ds = file.dataset(path).expect("referenced dataset exists");
-            let shape = ds.shape();
-            assert_eq!(shape.len(), slab.source.dims.len(), "{path}");
-            assert_eq!(shape[1..], slab.source.dims[1..], "{path}");
-            if exact {
-                assert_eq!(shape[0], slab.source.dims[0], "{path}");
-            } else {
-                assert!(shape[0] >= slab.source.dims[0], "{path}");
-            }
-            assert_eq!(slab.outer_dims, slab.count);
-            assert_eq!(
-                slab.start[0],
-                k / per_grid,
-                "slab {k} selects its own frame"
+            assert!(
+                path.starts_with(&format!("xdmf/frame_{}/", item.grid)),
+                "{path}"
             );
-            for axis in 0..shape.len() {
-                assert_eq!(slab.stride[axis], 1);
-                assert!(slab.start[axis] + slab.count[axis] <= slab.source.dims[axis]);
+            let ds = file.dataset(path).expect("referenced dataset exists");
+            assert_eq!(ds.shape(), item.dims, "{path}");
+            assert_eq!(item.dims[0], parsed.points[item.grid], "{path}");
+            if path.ends_with("/position") {
+                let (_, all) = read_rows(&file, "particles/all/position/value", item.grid);
+                let view: Vec<f64> = ds.read_raw().expect("view reads");
+                assert_eq!(view[..], all[..view.len()], "{path}");
             }
         }
         Some(parsed)
+    }
+
+    /// Frame `k` of a `[frames, rows, ...]` dataset, row-major.
+    fn read_rows(file: &File, path: &str, k: usize) -> (Vec<usize>, Vec<f64>) {
+        let ds = file.dataset(path).expect("dataset");
+        let shape = ds.shape();
+        let per_frame: usize = shape[1..].iter().product();
+        let all: Vec<f64> = ds.read_raw().expect("read");
+        (shape, all[k * per_frame..(k + 1) * per_frame].to_vec())
     }
 
     #[test]
@@ -1703,6 +1774,7 @@ mod tests {
         assert_eq!(
             grid0,
             [
+                ("position", "Vector"),
                 ("velocity", "Vector"),
                 ("force", "Vector"),
                 ("image", "Vector"),
@@ -1712,8 +1784,8 @@ mod tests {
                 ("stress", "Tensor"),
             ]
         );
-        // Geometry plus 7 attributes per frame.
-        assert_eq!(parsed.slabs.len(), 3 * 8);
+        // Topology, geometry, and position plus 7 attributes per frame.
+        assert_eq!(parsed.items.len(), 3 * 10);
         assert!(parsed.geometry.iter().all(|g| g == "XYZ"));
         assert!(!dir.join("run.xmf.tmp").exists());
         std::fs::remove_dir_all(&dir).ok();
@@ -1758,6 +1830,8 @@ mod tests {
             assert_eq!(
                 names,
                 [
+                    "position_x",
+                    "position_y",
                     "velocity_x",
                     "velocity_y",
                     "force_x",
@@ -1969,11 +2043,9 @@ mod tests {
             [N.to_string(), (N - 1).to_string(), "0".to_string()]
         );
         if let Some(parsed) = check_sidecar(&path, true) {
-            let per_grid = parsed.slabs.len() / 3;
-            for (k, slab) in parsed.slabs.iter().enumerate() {
-                let atoms = [N, N - 1, 0][k / per_grid];
-                assert_eq!(slab.count[1], atoms, "slab {k}");
-                assert_eq!(slab.source.dims[1], N, "slab {k}");
+            assert_eq!(parsed.points, [N, N - 1, 0]);
+            for item in &parsed.items {
+                assert_eq!(item.dims[0], [N, N - 1, 0][item.grid], "{item:?}");
             }
         }
         std::fs::remove_dir_all(&dir).ok();

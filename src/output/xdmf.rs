@@ -1,11 +1,16 @@
-//! XDMF sidecar of an H5MD dump: a small XML file that tells ParaView (and
-//! any XDMF 2 reader) how to read the particle datasets of the `.h5` file as
-//! a time series of point clouds.
+//! XDMF 3 sidecar of an H5MD dump: a small XML file that tells ParaView
+//! and meshio (`meshio.xdmf.TimeSeriesReader`) how to read the particle
+//! datasets of the `.h5` file as a time series of point clouds.
 //!
 //! The file holds one temporal collection; each frame is a `Uniform` grid
-//! with `Polyvertex` topology (one vertex per atom) whose geometry and
-//! attributes are hyperslabs of the `[frames, atoms, ...]` datasets of the
-//! H5MD file, so nothing is copied. Presentation of a per-atom field:
+//! with `Polyvertex` topology (one vertex per atom of the frame). Every
+//! data item is a whole HDF5 dataset, as meshio reads them (it reads no
+//! hyperslabs): the *views* of a frame, virtual datasets (HDF5 1.10) in
+//! `/xdmf/frame_<k>` that map the frame's rows of the `[frames, atoms,
+//! ...]` H5MD datasets, so nothing is copied ([`frame_views`]; the H5MD
+//! writer creates them). A frame with fewer atoms than rows (atoms deleted)
+//! maps only its atoms, so the padding rows are invisible. Presentation of
+//! a per-atom field:
 //! - no component axis: `Scalar`;
 //! - 3 components: `Vector`;
 //! - 3 x 3 components: `Tensor` (row-major, as H5MD stores it);
@@ -13,12 +18,18 @@
 //!   named `<field>_x`, `<field>_y`, ... (ParaView does not read 2-component
 //!   XDMF vectors reliably).
 //!
+//! The positions are also a `Vector` attribute `position`: meshio takes the
+//! geometry of the first grid only and reads the attributes frame by frame.
+//!
 //! The sidecar is rewritten after every frame through a temporary file and a
 //! rename ([`write_atomic`]), so a reader never sees a half-written file.
 //! This module is pure text generation and does not need HDF5.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+/// Group of the HDF5 file that holds the vertex list and the views.
+pub const XDMF_GROUP: &str = "/xdmf";
 
 /// Number type of a dataset, in XDMF's terms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,12 +43,12 @@ pub enum XdmfNumber {
 }
 
 impl XdmfNumber {
-    /// The `NumberType` and `Precision` attributes of a data item.
+    /// The `DataType` and `Precision` attributes of a data item (XDMF 3).
     fn attributes(self) -> &'static str {
         match self {
-            XdmfNumber::Float64 => r#"NumberType="Float" Precision="8""#,
-            XdmfNumber::Int32 => r#"NumberType="Int" Precision="4""#,
-            XdmfNumber::Int64 => r#"NumberType="Int" Precision="8""#,
+            XdmfNumber::Float64 => r#"DataType="Float" Precision="8""#,
+            XdmfNumber::Int32 => r#"DataType="Int" Precision="4""#,
+            XdmfNumber::Int64 => r#"DataType="Int" Precision="8""#,
         }
     }
 }
@@ -65,7 +76,7 @@ pub struct XdmfSeries {
     /// Rows of the datasets (constant over the series).
     pub n_atoms: usize,
     /// Atoms of each frame (at most `n_atoms`): a frame with fewer atoms
-    /// has padding rows after them, which its grid leaves out.
+    /// has padding rows after them, which its views leave out.
     pub counts: Vec<usize>,
     /// Dimension of the positions (2 or 3).
     pub dimension: usize,
@@ -86,6 +97,125 @@ impl XdmfSeries {
             .get(frame)
             .map_or(self.n_atoms, |&c| c.min(self.n_atoms))
     }
+}
+
+/// Path of the vertex list `0, 1, ..., N - 1` (int64 `[N, 1]`), which the
+/// H5MD writer stores once.
+pub fn vertices_dataset() -> String {
+    format!("{XDMF_GROUP}/vertices")
+}
+
+/// Group of the views of `frame`.
+pub fn frame_group(frame: usize) -> String {
+    format!("{XDMF_GROUP}/frame_{frame}")
+}
+
+/// What a view shows in its frame's grid.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Role {
+    /// The vertex list of the `Polyvertex` topology.
+    Topology,
+    /// The positions.
+    Geometry,
+    /// A point attribute: its name and `Scalar`, `Vector` or `Tensor`.
+    Attribute(String, &'static str),
+}
+
+/// A virtual dataset of one frame: the rows `start .. start + count` (per
+/// axis) of `source`, `[frames, atoms, ...]`, stored with shape `shape`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct View {
+    /// What the grid uses it for.
+    pub role: Role,
+    /// Its name in [`frame_group`].
+    pub name: String,
+    /// The H5MD dataset it maps.
+    pub source: String,
+    /// First index of the selection, per axis of `source`.
+    pub start: Vec<usize>,
+    /// Extent of the selection, per axis of `source`.
+    pub count: Vec<usize>,
+    /// Shape of the view: `count` without the frame axis and without a
+    /// selected single component.
+    pub shape: Vec<usize>,
+    /// Number type.
+    pub number: XdmfNumber,
+}
+
+/// The views of `frame`: topology, geometry, the positions again as an
+/// attribute, then the fields (split into components where needed).
+pub fn frame_views(series: &XdmfSeries, frame: usize) -> Vec<View> {
+    let n = series.atoms_of(frame);
+    let d = series.dimension;
+    let mut views = vec![
+        View {
+            role: Role::Topology,
+            name: "vertices".into(),
+            source: vertices_dataset(),
+            start: vec![0, 0],
+            count: vec![n, 1],
+            shape: vec![n, 1],
+            number: XdmfNumber::Int64,
+        },
+        View {
+            role: Role::Geometry,
+            name: "position".into(),
+            source: series.position.clone(),
+            start: vec![frame, 0, 0],
+            count: vec![1, n, d],
+            shape: vec![n, d],
+            number: XdmfNumber::Float64,
+        },
+    ];
+    let whole = |per_atom: &[usize]| match per_atom {
+        [] => Some("Scalar"),
+        [3] => Some("Vector"),
+        [3, 3] => Some("Tensor"),
+        _ => None,
+    };
+    let position = XdmfField {
+        name: "position".into(),
+        dataset: series.position.clone(),
+        per_atom: vec![d],
+        number: XdmfNumber::Float64,
+    };
+    for (k, field) in std::iter::once(&position).chain(&series.fields).enumerate() {
+        let mut start = vec![frame, 0];
+        start.extend(std::iter::repeat_n(0, field.per_atom.len()));
+        let mut count = vec![1, n];
+        if let Some(kind) = whole(&field.per_atom) {
+            count.extend_from_slice(&field.per_atom);
+            let mut shape = vec![n];
+            shape.extend_from_slice(&field.per_atom);
+            views.push(View {
+                role: Role::Attribute(field.name.clone(), kind),
+                name: format!("field_{k}"),
+                source: field.dataset.clone(),
+                start,
+                count,
+                shape,
+                number: field.number,
+            });
+            continue;
+        }
+        for component in components(&field.per_atom) {
+            let suffix = component_suffix(&component);
+            let mut start = vec![frame, 0];
+            start.extend_from_slice(&component);
+            let mut count = vec![1, n];
+            count.extend(std::iter::repeat_n(1, component.len()));
+            views.push(View {
+                role: Role::Attribute(format!("{}_{suffix}", field.name), "Scalar"),
+                name: format!("field_{k}_{suffix}"),
+                source: field.dataset.clone(),
+                start,
+                count,
+                shape: vec![n],
+                number: field.number,
+            });
+        }
+    }
+    views
 }
 
 /// The sidecar of an HDF5 file: the same path with extension `.xmf`
@@ -122,20 +252,18 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
 pub fn render(series: &XdmfSeries) -> String {
     let mut out = String::new();
     out.push_str("<?xml version=\"1.0\" ?>\n");
-    out.push_str("<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n");
-    out.push_str("<Xdmf Version=\"2.0\">\n <Domain>\n");
+    out.push_str("<Xdmf Version=\"3.0\">\n <Domain>\n");
     out.push_str("  <Grid Name=\"talus\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
     let n_frames = series.times.len().min(series.steps.len());
     for frame in 0..n_frames {
-        render_frame(&mut out, series, frame, n_frames);
+        render_frame(&mut out, series, frame);
     }
     out.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
     out
 }
 
-/// One `Uniform` grid: time, topology, geometry and attributes of `frame`,
-/// over the frame's own atoms (the first `counts[frame]` rows).
-fn render_frame(out: &mut String, series: &XdmfSeries, frame: usize, n_frames: usize) {
+/// One `Uniform` grid: time, topology, geometry and attributes of `frame`.
+fn render_frame(out: &mut String, series: &XdmfSeries, frame: usize) {
     let n = series.atoms_of(frame);
     // `write!` into a String cannot fail.
     let _ = writeln!(
@@ -144,76 +272,40 @@ fn render_frame(out: &mut String, series: &XdmfSeries, frame: usize, n_frames: u
         series.steps[frame]
     );
     let _ = writeln!(out, "    <Time Value=\"{:e}\"/>", series.times[frame]);
-    let _ = writeln!(
-        out,
-        "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\"/>"
-    );
     let geometry = if series.dimension == 2 { "XY" } else { "XYZ" };
-    let _ = writeln!(out, "    <Geometry GeometryType=\"{geometry}\">");
-    let slab = Slab {
-        h5_name: &series.h5_name,
-        dataset: &series.position,
-        number: XdmfNumber::Float64,
-        frame,
-        n_frames,
-        rows: series.n_atoms,
-        n_atoms: n,
-        per_atom: &[series.dimension],
-        component: None,
-    };
-    slab.render(out);
-    out.push_str("    </Geometry>\n");
-    for field in &series.fields {
-        render_field(out, series, field, frame, n_frames);
+    for view in frame_views(series, frame) {
+        let (open, close) = match &view.role {
+            Role::Topology => (
+                format!(
+                    "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\">"
+                ),
+                "</Topology>",
+            ),
+            Role::Geometry => (
+                format!("<Geometry GeometryType=\"{geometry}\">"),
+                "</Geometry>",
+            ),
+            Role::Attribute(name, kind) => (
+                format!(
+                    "<Attribute Name=\"{}\" AttributeType=\"{kind}\" Center=\"Node\">",
+                    escape(name)
+                ),
+                "</Attribute>",
+            ),
+        };
+        let _ = writeln!(out, "    {open}");
+        let _ = writeln!(
+            out,
+            "     <DataItem Dimensions=\"{}\" {} Format=\"HDF\">{}:{}/{}</DataItem>",
+            join(&view.shape),
+            view.number.attributes(),
+            escape(&series.h5_name),
+            frame_group(frame),
+            view.name
+        );
+        let _ = writeln!(out, "    {close}");
     }
     out.push_str("   </Grid>\n");
-}
-
-/// The attribute(s) of one field at one frame.
-fn render_field(
-    out: &mut String,
-    series: &XdmfSeries,
-    field: &XdmfField,
-    frame: usize,
-    n_frames: usize,
-) {
-    let slab = |component| Slab {
-        h5_name: &series.h5_name,
-        dataset: &field.dataset,
-        number: field.number,
-        frame,
-        n_frames,
-        rows: series.n_atoms,
-        n_atoms: series.atoms_of(frame),
-        per_atom: &field.per_atom,
-        component,
-    };
-    let whole = match field.per_atom.as_slice() {
-        [] => Some("Scalar"),
-        [3] => Some("Vector"),
-        [3, 3] => Some("Tensor"),
-        _ => None,
-    };
-    if let Some(kind) = whole {
-        open_attribute(out, &field.name, kind);
-        slab(None).render(out);
-        out.push_str("    </Attribute>\n");
-        return;
-    }
-    for component in components(&field.per_atom) {
-        let name = format!("{}_{}", field.name, component_suffix(&component));
-        open_attribute(out, &name, "Scalar");
-        slab(Some(component)).render(out);
-        out.push_str("    </Attribute>\n");
-    }
-}
-
-fn open_attribute(out: &mut String, name: &str, kind: &str) {
-    let _ = writeln!(
-        out,
-        "    <Attribute Name=\"{}\" AttributeType=\"{kind}\" Center=\"Node\">",
-        escape(name)
-    );
 }
 
 /// Every index tuple of a per-atom shape, in row-major order.
@@ -239,61 +331,6 @@ fn component_suffix(index: &[usize]) -> String {
     match index {
         [i] if *i < 3 => ["x", "y", "z"][*i].to_string(),
         _ => index.iter().map(|i| i.to_string()).collect(),
-    }
-}
-
-/// A hyperslab of a `[frames, rows, per_atom...]` dataset: one frame, its
-/// first `n_atoms` rows, and either every component or a single one.
-struct Slab<'a> {
-    h5_name: &'a str,
-    dataset: &'a str,
-    number: XdmfNumber,
-    frame: usize,
-    n_frames: usize,
-    rows: usize,
-    n_atoms: usize,
-    per_atom: &'a [usize],
-    component: Option<Vec<usize>>,
-}
-
-impl Slab<'_> {
-    fn render(&self, out: &mut String) {
-        let rank = 2 + self.per_atom.len();
-        let mut start = vec![self.frame, 0];
-        let mut count = vec![1, self.n_atoms];
-        match &self.component {
-            Some(index) => {
-                start.extend_from_slice(index);
-                count.extend(std::iter::repeat_n(1, self.per_atom.len()));
-            }
-            None => {
-                start.extend(std::iter::repeat_n(0, self.per_atom.len()));
-                count.extend_from_slice(self.per_atom);
-            }
-        }
-        let mut full = vec![self.n_frames, self.rows];
-        full.extend_from_slice(self.per_atom);
-        let _ = writeln!(
-            out,
-            "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"{}\" Type=\"HyperSlab\">",
-            join(&count)
-        );
-        let _ = writeln!(
-            out,
-            "      <DataItem Dimensions=\"3 {rank}\" Format=\"XML\" NumberType=\"Int\">{} {} {}</DataItem>",
-            join(&start),
-            join(&vec![1; rank]),
-            join(&count)
-        );
-        let _ = writeln!(
-            out,
-            "      <DataItem Dimensions=\"{}\" {} Format=\"HDF\">{}:{}</DataItem>",
-            join(&full),
-            self.number.attributes(),
-            escape(self.h5_name),
-            escape(self.dataset)
-        );
-        out.push_str("     </DataItem>\n");
     }
 }
 
@@ -342,33 +379,29 @@ pub(crate) mod checks {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    /// One `Format="HDF"` data item: its text (`file:/path`) and dimensions.
+    /// One `Format="HDF"` data item: its text (`file:/path`), dimensions
+    /// and `DataType`, and the grid it belongs to.
     #[derive(Debug, Clone, PartialEq)]
     pub struct HdfItem {
+        pub grid: usize,
         pub target: String,
         pub dims: Vec<usize>,
-    }
-
-    /// One hyperslab: start, stride and count (from the XML item) and the
-    /// `Dimensions` attribute of the hyperslab item itself.
-    #[derive(Debug, Clone, PartialEq)]
-    pub struct HyperSlab {
-        pub outer_dims: Vec<usize>,
-        pub start: Vec<usize>,
-        pub stride: Vec<usize>,
-        pub count: Vec<usize>,
-        pub source: HdfItem,
+        pub data_type: String,
     }
 
     /// What python3's XML parser saw in the text.
     #[derive(Debug, Clone, PartialEq)]
     pub struct Parsed {
+        /// The `Version` of the root.
+        pub version: String,
         /// Number of frame grids in the temporal collection.
         pub frames: usize,
         /// `Time Value` of each frame grid.
         pub times: Vec<f64>,
-        /// Every hyperslab, in document order.
-        pub slabs: Vec<HyperSlab>,
+        /// Every data item, in document order.
+        pub items: Vec<HdfItem>,
+        /// `NumberOfElements` of each grid's topology.
+        pub points: Vec<usize>,
         /// `(grid index, attribute name, attribute type)` of every attribute.
         pub attributes: Vec<(usize, String, String)>,
         /// Geometry type of each frame grid.
@@ -378,6 +411,7 @@ pub(crate) mod checks {
     const SCRIPT: &str = r#"
 import sys, xml.etree.ElementTree as ET
 root = ET.fromstring(sys.stdin.read())
+print('version', root.get('Version'))
 coll = root.find('Domain/Grid')
 assert coll.get('CollectionType') == 'Temporal'
 grids = coll.findall('Grid')
@@ -385,17 +419,13 @@ print('frames', len(grids))
 for g, grid in enumerate(grids):
     print('time', grid.find('Time').get('Value'))
     print('geometry', grid.find('Geometry').get('GeometryType'))
+    print('points', grid.find('Topology').get('NumberOfElements'))
     for a in grid.findall('Attribute'):
         print('attribute', g, a.get('Name'), a.get('AttributeType'))
-    for slab in grid.iter('DataItem'):
-        if slab.get('ItemType') != 'HyperSlab':
-            continue
-        sel, src = slab.findall('DataItem')
-        v = sel.text.split()
-        r = len(v) // 3
-        print('slab', slab.get('Dimensions').replace(' ', ','), ','.join(v[:r]),
-              ','.join(v[r:2 * r]), ','.join(v[2 * r:]),
-              src.get('Dimensions').replace(' ', ','), src.get('Format'), src.text.strip())
+    for item in grid.iter('DataItem'):
+        assert item.get('NumberType') is None, 'XDMF 3 items say DataType'
+        print('item', g, item.get('Dimensions').replace(' ', ',') or '-', item.get('Format'),
+              item.get('DataType'), item.text.strip())
 "#;
 
     fn dims(text: &str) -> Vec<usize> {
@@ -437,34 +467,34 @@ for g, grid in enumerate(grids):
             String::from_utf8_lossy(&output.stderr)
         );
         let mut parsed = Parsed {
+            version: String::new(),
             frames: 0,
             times: Vec::new(),
-            slabs: Vec::new(),
+            items: Vec::new(),
+            points: Vec::new(),
             attributes: Vec::new(),
             geometry: Vec::new(),
         };
         for line in String::from_utf8_lossy(&output.stdout).lines() {
             let words: Vec<&str> = line.split(' ').collect();
             match words[0] {
+                "version" => parsed.version = words[1].to_string(),
                 "frames" => parsed.frames = words[1].parse().expect("count"),
                 "time" => parsed.times.push(words[1].parse().expect("time")),
                 "geometry" => parsed.geometry.push(words[1].to_string()),
+                "points" => parsed.points.push(words[1].parse().expect("points")),
                 "attribute" => parsed.attributes.push((
                     words[1].parse().expect("grid index"),
                     words[2].to_string(),
                     words[3].to_string(),
                 )),
-                "slab" => {
-                    assert_eq!(words[6], "HDF", "heavy data must be in the HDF5 file");
-                    parsed.slabs.push(HyperSlab {
-                        outer_dims: dims(words[1]),
-                        start: dims(words[2]),
-                        stride: dims(words[3]),
-                        count: dims(words[4]),
-                        source: HdfItem {
-                            target: words[7..].join(" "),
-                            dims: dims(words[5]),
-                        },
+                "item" => {
+                    assert_eq!(words[3], "HDF", "heavy data must be in the HDF5 file");
+                    parsed.items.push(HdfItem {
+                        grid: words[1].parse().expect("grid index"),
+                        dims: dims(words[2]),
+                        data_type: words[4].to_string(),
+                        target: words[5..].join(" "),
                     });
                 }
                 other => panic!("unexpected line from the parser script: {other}"),
@@ -542,24 +572,57 @@ mod tests {
         assert_eq!(
             frame1,
             vec![
+                ("position".into(), "Vector".into()),
                 ("velocity".into(), "Vector".into()),
                 ("stress".into(), "Tensor".into()),
                 ("species".into(), "Scalar".into()),
             ]
         );
-        // 4 slabs per frame: geometry + 3 attributes.
-        assert_eq!(parsed.slabs.len(), 12);
-        let tensor = &parsed.slabs[4 + 2];
-        assert_eq!(tensor.start, vec![1, 0, 0, 0]);
-        assert_eq!(tensor.stride, vec![1, 1, 1, 1]);
-        assert_eq!(tensor.count, vec![1, 4, 3, 3]);
-        assert_eq!(tensor.outer_dims, tensor.count);
-        assert_eq!(tensor.source.dims, vec![3, 4, 3, 3]);
+        // Per frame: topology, geometry, position, then the 3 fields.
+        assert_eq!(parsed.version, "3.0");
+        assert_eq!(parsed.items.len(), 18);
+        assert_eq!(parsed.points, [4, 4, 4]);
+        let frame1: Vec<&str> = parsed.items[6..12]
+            .iter()
+            .map(|i| i.target.as_str())
+            .collect();
         // The '&' of the file name was escaped and comes back intact.
         assert_eq!(
-            tensor.source.target,
-            "dump&1.h5:/particles/all/stress/value"
+            frame1,
+            [
+                "dump&1.h5:/xdmf/frame_1/vertices",
+                "dump&1.h5:/xdmf/frame_1/position",
+                "dump&1.h5:/xdmf/frame_1/field_0",
+                "dump&1.h5:/xdmf/frame_1/field_1",
+                "dump&1.h5:/xdmf/frame_1/field_2",
+                "dump&1.h5:/xdmf/frame_1/field_3",
+            ]
         );
+        let dims: Vec<&[usize]> = parsed.items[6..12].iter().map(|i| &i.dims[..]).collect();
+        assert_eq!(
+            dims,
+            [&[4, 1][..], &[4, 3], &[4, 3], &[4, 3], &[4, 3, 3], &[4]]
+        );
+        assert_eq!(parsed.items[11].data_type, "Int");
+        // The views those items name: frame 1's rows of each dataset.
+        let views = frame_views(&series(3, 3), 1);
+        let tensor = &views[4];
+        assert_eq!(tensor.source, "/particles/all/stress/value");
+        assert_eq!(
+            (&tensor.start[..], &tensor.count[..]),
+            (&[1, 0, 0, 0][..], &[1, 4, 3, 3][..])
+        );
+    }
+
+    #[test]
+    fn a_frame_with_fewer_atoms_shows_only_them() {
+        let mut s = series(3, 2);
+        s.counts = vec![4, 3];
+        let views = frame_views(&s, 1);
+        assert!(views.iter().all(|v| v.shape[0] == 3), "{views:?}");
+        assert_eq!(views[1].count, [1, 3, 3]);
+        assert_eq!(views[0].count, [3, 1]);
+        assert!(render(&s).contains("NumberOfElements=\"3\""));
     }
 
     #[test]
@@ -576,14 +639,24 @@ mod tests {
             .filter(|a| a.0 == 0)
             .map(|a| a.1.as_str())
             .collect();
-        assert_eq!(names, ["velocity_x", "velocity_y", "stress", "species"]);
-        // Frame 1, velocity_y: start at component 1, one component counted.
-        let vy = &parsed.slabs[5 + 2];
+        assert_eq!(
+            names,
+            [
+                "position_x",
+                "position_y",
+                "velocity_x",
+                "velocity_y",
+                "stress",
+                "species"
+            ]
+        );
+        // Frame 1, velocity_y: component 1 of the frame's rows.
+        let vy = &frame_views(&series(2, 2), 1)[5];
+        assert_eq!(vy.name, "field_1_y");
         assert_eq!(vy.start, vec![1, 0, 1]);
         assert_eq!(vy.count, vec![1, 4, 1]);
-        assert_eq!(vy.source.dims, vec![2, 4, 2]);
-        let geometry = &parsed.slabs[5];
-        assert_eq!(geometry.count, vec![1, 4, 2]);
+        assert_eq!(vy.shape, vec![4]);
+        assert_eq!(parsed.items[1].dims, vec![4, 2]);
     }
 
     #[test]
