@@ -4,76 +4,20 @@
 //! the output, and the log file: an unwritable one is an error, and it is
 //! flushed at every thermo line.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{run_talus, workdir, LAYER, MOVING};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// The `run_inclined_layer` corpus script up to its fixes; `${mass}` and
-/// `${dtfix}` are filled in by each test.
-const LAYER: &str = "\
-units           si
-boundary        p p f
-atom_style      sph
-variable        dx equal 0.01
-lattice         sc ${dx}
-region          box block 0 5 0 4 -3 12
-create_box      2 box
-region          floor block INF INF INF INF -3 -0.5
-region          layer block INF INF INF INF 0 5
-create_atoms    2 region floor
-create_atoms    1 region layer
-mass            2 $(1550*v_dx^3)
-mass            1 MASS
-set             type * sph/rho 1550
-group           wall type 2
-group           grain type 1
-region          surface block INF INF INF INF INF $(-0.5*v_dx) units box
-pair_style      sph/granular $(1.2*v_dx)
-pair_coeff      * * rho0 1550 kappa 1e5 mu_s 0.268 mu_p 0.557 dstar 15
-pair_coeff      2 2 wall yes
-neighbor        0.003 bin
-fix             w wall sph/wall surface
-fix             g grain gravity 9.81 chute 21
-fix             i grain sph/granular
-thermo          10
-STEP
-run             10
-";
-
-/// Two atoms moved at 1 m/s along x towards the fixed face at x = 0.7 m,
-/// from x = 0.5 and 0.6: atom 2 crosses it at step 100, atom 1 at 200.
-const LEAVING: &str = "\
-units           si
-boundary        f f f
-atom_style      sph
-lattice         sc 0.1
-region          box block 0 7 0 10 0 10
-create_box      1 box
-create_atoms    1 single 5 5 5
-create_atoms    1 single 6 5 5
-mass            1 1.0
-set             type 1 sph/rho 1.0
-pair_style      sph/idealgas
-pair_coeff      * * 0.0 0.05
-timestep        0.001
-fix             m all move linear 1 0 0 units box
-thermo          50
-";
-
-fn workdir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("run_guards_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// The two atoms of [`MOVING`] at 1 m/s towards the fixed face at
+/// x = 0.7 m: atom 2 crosses it at step 100, atom 1 at step 200.
+fn leaving() -> String {
+    format!("{MOVING}thermo          50\n").replace("${v}", "1")
 }
 
 fn talus(dir: &Path, script: &str, log: &str) -> Output {
-    std::fs::write(dir.join("in.test"), script).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_talus"))
-        .current_dir(dir)
-        .args(["-in", "in.test", "-log", log, "-nt", "1"])
-        .output()
-        .expect("talus runs")
+    run_talus(dir, script, &["-log", log, "-nt", "1"], &[])
 }
 
 /// Runs `script`, which must succeed; returns the log.
@@ -88,8 +32,10 @@ fn log_of(dir: &Path, script: &str) -> String {
     std::fs::read_to_string(dir.join("log.test")).unwrap()
 }
 
+/// The layer of [`LAYER`] with the grains' mass `mass` and, instead of
+/// `fix dt/sph`, the time-step command `step`, for 10 steps.
 fn layer(mass: &str, step: &str) -> String {
-    LAYER.replace("MASS", mass).replace("STEP", step)
+    format!("{LAYER}set type 1 mass {mass}\nunfix dt\n{step}\nthermo 10\nrun 10\n")
 }
 
 fn warnings(log: &str) -> Vec<&str> {
@@ -98,7 +44,7 @@ fn warnings(log: &str) -> Vec<&str> {
 
 #[test]
 fn a_fixed_timestep_above_the_limit_of_dt_sph_warns() {
-    let dir = workdir("dt");
+    let dir = workdir("run_guards_dt");
     let mass = "$(1550*v_dx^3)";
     // fix dt/sph's first step is the limit the warning names.
     let adaptive = log_of(&dir, &layer(mass, "fix dt all dt/sph"));
@@ -134,7 +80,7 @@ fn a_fixed_timestep_above_the_limit_of_dt_sph_warns() {
 
 #[test]
 fn an_initial_density_far_from_rho0_warns() {
-    let dir = workdir("density");
+    let dir = workdir("run_guards_density");
     let step = "fix dt all dt/sph";
     // A mass 1000 times too large: the sum is 1000 rho0 in the interior.
     let heavy = log_of(&dir, &layer("$(1550000*v_dx^3)", step));
@@ -183,10 +129,10 @@ fn atom_counts(log: &str) -> Vec<u64> {
 
 #[test]
 fn atoms_lost_through_a_fixed_face_warn_once_with_lost_warn() {
-    let dir = workdir("lost");
+    let dir = workdir("run_guards_lost");
     let warned = log_of(
         &dir,
-        &format!("{LEAVING}thermo_modify lost warn\nrun 200\n"),
+        &format!("{}thermo_modify lost warn\nrun 200\n", leaving()),
     );
     assert_eq!(atom_counts(&warned), [2, 2, 1, 1, 0], "{warned}");
     // LAMMPS warns once, at the first line with fewer atoms.
@@ -199,12 +145,12 @@ fn atoms_lost_through_a_fixed_face_warn_once_with_lost_warn() {
     assert!(warned.contains(" for 200 steps with 0 atoms\n"), "{warned}");
     let ignored = log_of(
         &dir,
-        &format!("{LEAVING}thermo_modify lost ignore\nrun 200\n"),
+        &format!("{}thermo_modify lost ignore\nrun 200\n", leaving()),
     );
     assert_eq!(atom_counts(&ignored), [2, 2, 1, 1, 0]);
     assert!(warnings(&ignored).is_empty(), "{ignored}");
     // The default (lost error) stops at the step the atom leaves.
-    let stopped = talus(&dir, &format!("{LEAVING}run 200\n"), "none");
+    let stopped = talus(&dir, &format!("{}run 200\n", leaving()), "none");
     assert_eq!(stopped.status.code(), Some(1));
     let screen = String::from_utf8_lossy(&stopped.stdout);
     assert!(
@@ -216,9 +162,9 @@ fn atoms_lost_through_a_fixed_face_warn_once_with_lost_warn() {
 
 #[test]
 fn a_log_that_cannot_be_written_is_an_error() {
-    let dir = workdir("full");
+    let dir = workdir("run_guards_full");
     // With a run: the first thermo line cannot be flushed.
-    let out = talus(&dir, &format!("{LEAVING}run 10\n"), "/dev/full");
+    let out = talus(&dir, &format!("{}run 10\n", leaving()), "/dev/full");
     assert_eq!(out.status.code(), Some(1));
     let screen = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -237,11 +183,9 @@ fn a_log_that_cannot_be_written_is_an_error() {
 
 #[test]
 fn the_log_holds_each_thermo_line_while_the_run_goes_on() {
-    let dir = workdir("flush");
+    let dir = workdir("run_guards_flush");
     // A run far longer than the test waits; the log is read while it runs.
-    let script = LEAVING
-        .replace("move linear 1 0 0", "move linear 0 0 0")
-        .replace("thermo          50", "thermo          100000");
+    let script = format!("{MOVING}thermo          100000\n").replace("${v}", "0");
     std::fs::write(dir.join("in.test"), format!("{script}run 2000000000\n")).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_talus"))
         .current_dir(&dir)

@@ -3,87 +3,28 @@
 //! command-line conveniences (`--version`, hints, `OMP_NUM_THREADS`), run
 //! through the `talus` binary.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{run_talus, workdir, LAYER, MOVING};
+use std::path::Path;
+use std::process::Output;
 use talus::run::summary::without_clock;
 
-/// A layer of grains falling onto a wall on an inclined plane (the
-/// `run_inclined_layer` corpus script with a summary after each run).
-const LAYER: &str = "\
-units           si
-boundary        p p f
-atom_style      sph
-variable        dx equal 0.01
-lattice         sc ${dx}
-region          box block 0 5 0 4 -3 12
-create_box      2 box
-region          floor block INF INF INF INF -3 -0.5
-region          layer block INF INF INF INF 0 5
-create_atoms    2 region floor
-create_atoms    1 region layer
-mass            * $(1550*v_dx^3)
-set             type * sph/rho 1550
-group           wall type 2
-group           grain type 1
-region          surface block INF INF INF INF INF $(-0.5*v_dx) units box
-pair_style      sph/granular $(1.2*v_dx)
-pair_coeff      * * rho0 1550 kappa 1e5 mu_s 0.268 mu_p 0.557 dstar 15
-pair_coeff      2 2 wall yes
-neighbor        0.003 bin
-neigh_modify    every 1 delay 0 check yes
-fix             w wall sph/wall surface
-fix             g grain gravity 9.81 chute 21
-fix             i grain sph/granular
-fix             dt all dt/sph
-thermo          10
-";
-
-/// Two atoms moved at `${v}` m/s by `fix move`, with a pair style whose
-/// cutoff (0.05 m) they never come within: the neighbour list is rebuilt
-/// only because they move (skin 0.001 m, the si default).
-const MOVING: &str = "\
-units           si
-boundary        f f f
-atom_style      sph
-lattice         sc 0.1
-region          box block 0 10 0 10 0 10
-create_box      1 box
-create_atoms    1 single 5 5 5
-create_atoms    1 single 6 5 5
-mass            1 1.0
-set             type 1 sph/rho 1.0
-pair_style      sph/idealgas
-pair_coeff      * * 0.0 0.05
-timestep        0.001
-fix             m all move linear ${v} 0 0 units box
-";
-
-/// A fresh directory for one test's files.
-fn workdir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("run_summary_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// The `run_inclined_layer` corpus script: a layer of grains on a wall on
+/// an inclined plane, with a thermo line every 10 steps.
+fn layer() -> String {
+    format!("{LAYER}neigh_modify    every 1 delay 0 check yes\nthermo          10\n")
 }
 
 fn talus(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_talus"));
-    cmd.current_dir(dir)
-        .args(args)
-        .env_remove("OMP_NUM_THREADS");
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    cmd.output().expect("talus runs")
+    run_talus(dir, "", args, env)
 }
 
 /// Writes `script` as `in.test` in `dir` and runs it with `args`; returns
 /// the log and the screen output.
 fn run_script(dir: &Path, script: &str, args: &[&str]) -> (String, String) {
-    std::fs::write(dir.join("in.test"), script).unwrap();
-    let mut all = vec!["-in", "in.test", "-log", "log.test"];
+    let mut all = vec!["-log", "log.test"];
     all.extend_from_slice(args);
-    let out = talus(dir, &all, &[]);
+    let out = run_talus(dir, script, &all, &[]);
     let screen = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
@@ -107,8 +48,8 @@ fn value_after(text: &str, key: &str) -> String {
 
 #[test]
 fn the_summary_has_lammps_lines_in_lammps_order_for_any_thread_count() {
-    let dir = workdir("order");
-    let script = format!("{LAYER}run 20\nrun 10 post no\n");
+    let dir = workdir("run_summary_order");
+    let script = format!("{}run 20\nrun 10 post no\n", layer());
     let (one, _) = run_script(&dir, &script, &["-nt", "1"]);
     let (two, screen) = run_script(&dir, &script, &["-nt", "2", "-echo", "both"]);
     // The log and the screen say the same (with the echo on both); without
@@ -178,7 +119,7 @@ fn the_summary_has_lammps_lines_in_lammps_order_for_any_thread_count() {
 
 #[test]
 fn dangerous_builds_are_those_on_the_first_checked_step() {
-    let dir = workdir("dangerous");
+    let dir = workdir("run_summary_dangerous");
     let run = |v: &str, extra: &str| {
         let script = format!("{MOVING}{extra}run 20\n");
         run_script(&dir, &script, &["-var", "v", v, "-nt", "1"]).0
@@ -205,7 +146,7 @@ fn dangerous_builds_are_those_on_the_first_checked_step() {
 
 #[test]
 fn cpu_and_cpuremain_count_the_wall_time_of_the_run() {
-    let dir = workdir("cpu");
+    let dir = workdir("run_summary_cpu");
     let script = format!("{MOVING}thermo 5\nthermo_style custom step cpu cpuremain\nrun 20\n");
     let (log, _) = run_script(&dir, &script, &["-var", "v", "0.1", "-nt", "1"]);
     let rows: Vec<Vec<f64>> = log
@@ -228,7 +169,7 @@ fn cpu_and_cpuremain_count_the_wall_time_of_the_run() {
 
 #[test]
 fn progress_prints_the_time_left_on_the_screen_only() {
-    let dir = workdir("progress");
+    let dir = workdir("run_summary_progress");
     let script = format!("{MOVING}thermo 10\nrun 30\n");
     let (log, screen) = run_script(&dir, &script, &["-var", "v", "0.1", "-progress"]);
     let lines: Vec<&str> = screen
@@ -244,7 +185,7 @@ fn progress_prints_the_time_left_on_the_screen_only() {
 
 #[test]
 fn version_and_hints_for_lammps_habits() {
-    let dir = workdir("cli");
+    let dir = workdir("run_summary_cli");
     let version = talus(&dir, &["--version"], &[]);
     assert!(version.status.success());
     assert_eq!(
@@ -274,16 +215,12 @@ fn version_and_hints_for_lammps_habits() {
 
 #[test]
 fn omp_num_threads_counts_when_nt_is_absent() {
-    let dir = workdir("omp");
-    std::fs::write(
-        dir.join("in.test"),
-        format!("{MOVING}run 5\n").replace("${v}", "0.1"),
-    )
-    .unwrap();
+    let dir = workdir("run_summary_omp");
+    let script = format!("{MOVING}run 5\n").replace("${v}", "0.1");
     let threads = |args: &[&str], omp: &str| {
-        let mut all = vec!["-in", "in.test", "-log", "none"];
+        let mut all = vec!["-log", "none"];
         all.extend_from_slice(args);
-        let out = talus(&dir, &all, &[("OMP_NUM_THREADS", omp)]);
+        let out = run_talus(&dir, &script, &all, &[("OMP_NUM_THREADS", omp)]);
         assert!(out.status.success());
         let screen = String::from_utf8_lossy(&out.stdout).into_owned();
         let line = screen

@@ -3,31 +3,18 @@
 //! every frame's points are its atoms, with no padding rows after atoms
 //! leave, and the positions equal those of the H5MD file.
 
+mod common;
+use common::{run_talus, workdir, MOVING};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Two atoms moved at 1 m/s towards the fixed face at x = 0.7 m (atom 2
-/// leaves at step 100, atom 1 at step 200), dumped every 50 steps.
-const SCRIPT: &str = "\
-units           si
-boundary        f f f
-atom_style      sph
-lattice         sc 0.1
-region          box block 0 7 0 10 0 10
-create_box      1 box
-create_atoms    1 single 5 5 5
-create_atoms    1 single 6 5 5
-mass            1 1.0
-set             type 1 sph/rho 1.0
-pair_style      sph/idealgas
-pair_coeff      * * 0.0 0.05
-timestep        0.001
-fix             m all move linear 1 0 0 units box
-thermo          50
-thermo_modify   lost ignore
-dump            d all h5md 50 d.h5 velocity rho
-run             200
-";
+/// The two atoms of [`MOVING`] at 1 m/s towards the fixed face at
+/// x = 0.7 m (atom 2 leaves at step 100, atom 1 at step 200), dumped every
+/// 50 steps.
+fn script() -> String {
+    let dump = "thermo_modify lost ignore\ndump d all h5md 50 d.h5 velocity rho\nrun 200\n";
+    format!("{MOVING}{dump}").replace("${v}", "1")
+}
 
 const READER: &str = r#"
 import sys, meshio
@@ -74,15 +61,8 @@ fn meshio_reads_every_frame_with_only_its_atoms() {
             return;
         }
     };
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xdmf_readers");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("in.test"), SCRIPT).unwrap();
-    let run = Command::new(env!("CARGO_BIN_EXE_talus"))
-        .current_dir(&dir)
-        .args(["-in", "in.test", "-log", "none", "-nt", "1"])
-        .output()
-        .expect("talus runs");
+    let dir = workdir("xdmf_readers");
+    let run = run_talus(&dir, &script(), &["-log", "none", "-nt", "1"], &[]);
     assert!(
         run.status.success(),
         "{}",

@@ -1821,14 +1821,8 @@ mod tests {
         }
         if let Some(parsed) = check_sidecar(&path, true) {
             assert!(parsed.geometry.iter().all(|g| g == "XY"));
-            let names: Vec<&str> = parsed
-                .attributes
-                .iter()
-                .filter(|a| a.0 == 1)
-                .map(|a| a.1.as_str())
-                .collect();
             assert_eq!(
-                names,
+                parsed.attribute_names(1),
                 [
                     "position_x",
                     "position_y",

@@ -408,6 +408,16 @@ pub(crate) mod checks {
         pub geometry: Vec<String>,
     }
 
+    impl Parsed {
+        /// The attribute names of grid `grid`, in order.
+        pub fn attribute_names(&self, grid: usize) -> Vec<&str> {
+            (self.attributes.iter())
+                .filter(|a| a.0 == grid)
+                .map(|a| a.1.as_str())
+                .collect()
+        }
+    }
+
     const SCRIPT: &str = r#"
 import sys, xml.etree.ElementTree as ET
 root = ET.fromstring(sys.stdin.read())
@@ -633,14 +643,8 @@ mod tests {
             return;
         };
         assert!(parsed.geometry.iter().all(|g| g == "XY"));
-        let names: Vec<&str> = parsed
-            .attributes
-            .iter()
-            .filter(|a| a.0 == 0)
-            .map(|a| a.1.as_str())
-            .collect();
         assert_eq!(
-            names,
+            parsed.attribute_names(0),
             [
                 "position_x",
                 "position_y",

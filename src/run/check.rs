@@ -113,7 +113,7 @@ fn inside_fixed_faces(domain: Option<&Domain>) -> impl Fn(&Vector3<f64>) -> bool
 /// Whether some local atom lies beyond a fixed face of `domain`.
 pub fn any_outside_fixed_faces(atoms: &Atoms, domain: Option<&Domain>) -> bool {
     let inside = inside_fixed_faces(domain);
-    !atoms.x[..atoms.nlocal].par_iter().all(|x| inside(x))
+    !atoms.x[..atoms.nlocal].par_iter().all(inside)
 }
 
 /// Drops the local atoms beyond a fixed face of `domain` (LAMMPS loses

@@ -198,3 +198,54 @@ fix             g grain gravity 9.81 chute ${chute}
 fix             i grain sph/granular
 fix             dt all dt/sph
 ";
+
+/// Two atoms moved at `${v}` m/s along x by `fix move` in a fixed box
+/// 0.7 m long, from x = 0.5 and 0.6 m (atom 2 reaches the face after
+/// 0.1/v s, atom 1 after 0.2/v s), with a pair style whose cutoff (0.05 m)
+/// they never come within: the neighbour list is rebuilt only because
+/// they move (skin 0.001 m, the si default). dt = 1 ms.
+pub const MOVING: &str = "\
+units           si
+boundary        f f f
+atom_style      sph
+lattice         sc 0.1
+region          box block 0 7 0 10 0 10
+create_box      1 box
+create_atoms    1 single 5 5 5
+create_atoms    1 single 6 5 5
+mass            1 1.0
+set             type 1 sph/rho 1.0
+pair_style      sph/idealgas
+pair_coeff      * * 0.0 0.05
+timestep        0.001
+fix             m all move linear ${v} 0 0 units box
+";
+
+/// A fresh directory `<test binary>_<name>` under the test scratch folder.
+pub fn workdir(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch directory");
+    dir
+}
+
+/// Writes `script` as `in.test` in `dir` and runs the talus binary there
+/// with `-in in.test` and `args`, without `OMP_NUM_THREADS` unless `env`
+/// sets it.
+pub fn run_talus(
+    dir: &std::path::Path,
+    script: &str,
+    args: &[&str],
+    env: &[(&str, &str)],
+) -> std::process::Output {
+    std::fs::write(dir.join("in.test"), script).expect("write the script");
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_talus"));
+    cmd.current_dir(dir)
+        .args(["-in", "in.test"])
+        .args(args)
+        .env_remove("OMP_NUM_THREADS");
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output().expect("talus runs")
+}
