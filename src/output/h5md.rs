@@ -17,6 +17,8 @@
 //!               /species       step, time, value int32 [F][N]
 //!               /id            step, time, value int64 [F][N]
 //!               /<extra>       step, time, value float64 [F][N], [F][N][D] or [F][N][3][3]
+//! /xdmf/vertices               int64 [N][1]  (with the XDMF sidecar)
+//!      /frame_<k>/...          virtual datasets of frame k's atoms
 //! ```
 //! Atoms are stored in the order given (the engine sorts them by tag).
 //! `value` datasets carry a `unit` attribute where a unit applies, and so
@@ -51,9 +53,11 @@
 //! `HDF5_USE_FILE_LOCKING=FALSE`; the frames they then see are the flushed
 //! ones listed in the sidecar.
 //!
-//! The XDMF sidecar (see [`super::xdmf`]) holds about 0.4 kB per field and
-//! frame and is rewritten after every frame: for series of many thousands
-//! of frames, set [`H5mdOptions::xdmf`] to false.
+//! The XDMF sidecar (see [`super::xdmf`]) holds about 0.3 kB per field and
+//! frame and is rewritten after every frame; it reads the views of
+//! `/xdmf/frame_<k>`, virtual datasets of each frame's atoms written with
+//! the frame (a few kB of metadata each): for series of many thousands of
+//! frames, set [`H5mdOptions::xdmf`] to false.
 //!
 //! # Restrictions
 //! The number of atoms `N`, the dimension, the optional elements and the
@@ -68,14 +72,17 @@
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use hdf5::types::{FixedUnicode, TypeDescriptor};
-use hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
+use hdf5::types::{FixedAscii, FixedUnicode, TypeDescriptor};
+use hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Hyperslab, Location, SliceOrIndex};
 use nalgebra::{Matrix3, Vector3};
 
 use super::xdmf::{self, XdmfField, XdmfNumber, XdmfSeries};
 
 /// H5MD version written to `/h5md/version`.
 pub const H5MD_VERSION: [i32; 2] = [1, 1];
+
+/// Version of H5MD's units module written to `/h5md/modules/units`.
+pub const UNITS_MODULE_VERSION: [i32; 2] = [1, 0];
 
 /// Largest number of atoms in one chunk of a `value` dataset.
 pub const CHUNK_ATOMS: usize = 1 << 16;
@@ -200,9 +207,13 @@ pub struct Frame<'a> {
     pub extras: &'a [ExtraField<'a>],
 }
 
-/// Unit strings of the standard elements.
+/// Unit strings of the standard elements, and the unit system they belong
+/// to (H5MD's units module).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Units {
+    /// `system` of `/h5md/modules/units` (`"SI"`); empty: no units module
+    /// (and, by the callers' convention, no unit strings).
+    pub system: String,
     /// Length (positions, box).
     pub length: String,
     /// Time.
@@ -217,6 +228,7 @@ impl Default for Units {
     /// SI: `m`, `s`, `m s-1`, `N`.
     fn default() -> Self {
         Units {
+            system: "SI".to_string(),
             length: "m".to_string(),
             time: "s".to_string(),
             velocity: "m s-1".to_string(),
@@ -355,15 +367,16 @@ impl H5mdWriter {
         let ctx = |e: hdf5::Error| format!("H5MD dump '{}': {e}", path.display());
         check_name("particle group", group_name)?;
         let units = &options.units;
-        for (what, text) in [
-            ("the author", &options.author),
+        let unit_texts = [
             ("the length unit", &units.length),
             ("the time unit", &units.time),
             ("the velocity unit", &units.velocity),
             ("the force unit", &units.force),
-        ] {
-            check_text(what, text).map_err(|e| format!("H5MD dump '{}': {e}", path.display()))?;
-        }
+            ("the unit system", &units.system),
+        ];
+        let checked = check_text("the author", &options.author)
+            .and_then(|()| (unit_texts.iter()).try_for_each(|(what, text)| check_unit(what, text)));
+        checked.map_err(|e| format!("H5MD dump '{}': {e}", path.display()))?;
         let h5_name = h5_file_name(&path)?;
         if options.xdmf {
             let xmf = xdmf::sidecar_path(&path);
@@ -396,6 +409,21 @@ impl H5mdWriter {
         let creator = h5md.create_group("creator").map_err(ctx)?;
         str_attr(&creator, "name", "talus").map_err(ctx)?;
         str_attr(&creator, "version", env!("CARGO_PKG_VERSION")).map_err(ctx)?;
+        if !units.system.is_empty() {
+            // H5MD 1.1 units module 1.0: the unit attributes below are
+            // strings of this system.
+            let module = h5md
+                .create_group("modules")
+                .and_then(|m| m.create_group("units"))
+                .map_err(ctx)?;
+            module
+                .new_attr::<i32>()
+                .shape(2)
+                .create("version")
+                .and_then(|a| a.write(&UNITS_MODULE_VERSION[..]))
+                .map_err(ctx)?;
+            unit_attr(&module, "system", &units.system).map_err(ctx)?;
+        }
         file.create_group("particles")
             .and_then(|p| p.create_group(group_name))
             .map_err(ctx)?;
@@ -470,6 +498,7 @@ impl H5mdWriter {
             // The count goes out in a second flush, so that it never names
             // a frame whose data the first one has not written.
             write_frame(layout, frame, &species, n)
+                .and_then(|()| self.write_views(layout, frame, n))
                 .and_then(|()| self.file.flush())
                 .and_then(|()| layout.flushed.write_scalar(&(n as u64 + 1)))
                 .and_then(|()| self.file.flush())
@@ -538,7 +567,7 @@ impl H5mdWriter {
         }
         for (i, extra) in frame.extras.iter().enumerate() {
             check_name("extra field", extra.name).map_err(|e| self.err(&e))?;
-            check_text(&format!("the unit of '{}'", extra.name), extra.unit)
+            check_unit(&format!("the unit of '{}'", extra.name), extra.unit)
                 .map_err(|e| self.err(&e))?;
             if RESERVED.contains(&extra.name) {
                 return Err(self.err(&format!(
@@ -608,6 +637,14 @@ impl H5mdWriter {
             .map(|e| el.element::<f64>(e.name, &e.data.kind().per_atom(d), e.unit))
             .collect::<hdf5::Result<Vec<_>>>()?;
         let box_values = self.create_box(&el, frame, &units.length)?;
+        if self.options.xdmf {
+            let vertices: Vec<i64> = (0..n as i64).collect();
+            (self.file.create_group(xdmf::XDMF_GROUP)?)
+                .new_dataset::<i64>()
+                .shape([n, 1])
+                .create("vertices")?
+                .write_raw(&vertices)?;
+        }
         let flushed = group.new_attr::<u64>().create(FLUSHED_FRAMES)?;
         flushed.write_scalar(&0u64)?;
         Ok(Layout {
@@ -626,6 +663,7 @@ impl H5mdWriter {
             series: XdmfSeries {
                 h5_name: self.h5_name.clone(),
                 n_atoms: n,
+                counts: Vec::new(),
                 dimension: d,
                 position: format!("{base}/position/value"),
                 fields: el.fields,
@@ -662,13 +700,58 @@ impl H5mdWriter {
             ] {
                 let ds = sim_box.new_dataset::<f64>().shape(d).create(name)?;
                 ds.write(&values[..d])?;
-                str_attr(&ds, "unit", length)?;
+                unit_attr(&ds, "unit", length)?;
             }
             return Ok(None);
         }
         let edges = elements.box_element("edges", d, length)?;
         let offset = elements.box_element("offset", d, length)?;
         Ok(Some((edges, offset)))
+    }
+
+    /// The virtual datasets of frame `k` that the sidecar's grid reads
+    /// ([`xdmf::frame_views`]): the frame's rows of the H5MD datasets, up
+    /// to the first padding row.
+    fn write_views(&self, layout: &Layout, frame: &Frame, k: usize) -> hdf5::Result<()> {
+        if !self.options.xdmf {
+            return Ok(());
+        }
+        let mut series = layout.series.clone();
+        series.counts.truncate(k);
+        series
+            .counts
+            .push(frame.id.iter().take_while(|&&id| id != PAD_ID).count());
+        let group = self.file.create_group(&xdmf::frame_group(k))?;
+        for view in xdmf::frame_views(&series, k) {
+            let source = self.file.dataset(&view.source)?;
+            let mut extents = source.shape();
+            if view.role != xdmf::Role::Topology {
+                // One frame more than written, so that the selection of
+                // frame 0 of 1 is not taken for the whole growing dataset.
+                extents[0] += 1;
+            }
+            let slab: Vec<SliceOrIndex> = (view.start.iter().zip(&view.count))
+                .map(|(&start, &count)| SliceOrIndex::SliceCount {
+                    start,
+                    step: 1,
+                    count,
+                    block: 1,
+                })
+                .collect();
+            (group.new_dataset_builder())
+                .empty_as(&source.dtype()?.to_descriptor()?)
+                .shape(view.shape.clone())
+                .virtual_map(
+                    ".",
+                    &view.source,
+                    extents,
+                    Hyperslab::from(slab),
+                    view.shape.clone(),
+                    ..,
+                )
+                .create(view.name.as_str())?;
+        }
+        Ok(())
     }
 
     fn write_xdmf(&mut self, frame: &Frame) -> Result<(), String> {
@@ -681,6 +764,9 @@ impl H5mdWriter {
         };
         layout.series.times.push(frame.time);
         layout.series.steps.push(frame.step);
+        // Padding rows come after the frame's atoms: its views stop there.
+        let atoms = frame.id.iter().take_while(|&&id| id != PAD_ID).count();
+        layout.series.counts.push(atoms);
         xdmf::write_atomic(&xmf, &xdmf::render(&layout.series))
             .map_err(|e| format!("H5MD dump '{}': {e}", self.path.display()))
     }
@@ -780,7 +866,9 @@ fn create_clock(group: &Group, time_unit: &str) -> hdf5::Result<(Dataset, Datase
         .chunk(vec![CHUNK_FRAMES])
         .shape(vec![Extent::resizable(0)])
         .create("time")?;
-    str_attr(&time, "unit", time_unit)?;
+    if !time_unit.is_empty() {
+        unit_attr(&time, "unit", time_unit)?;
+    }
     Ok((step, time))
 }
 
@@ -842,7 +930,7 @@ impl Elements<'_> {
             .chunk_cache(521, 2 * chunk_bytes, 1.0)
             .create("value")?;
         if !unit.is_empty() {
-            str_attr(&ds, "unit", unit)?;
+            unit_attr(&ds, "unit", unit)?;
         }
         Ok(ds)
     }
@@ -856,7 +944,7 @@ impl Elements<'_> {
             .chunk(vec![CHUNK_FRAMES, d])
             .shape(vec![Extent::resizable(0), Extent::fixed(d)])
             .create("value")?;
-        str_attr(&ds, "unit", unit)?;
+        unit_attr(&ds, "unit", unit)?;
         Ok(ds)
     }
 }
@@ -1013,6 +1101,28 @@ fn str_attr(loc: &Location, name: &str, value: &str) -> hdf5::Result<()> {
         .shape(())
         .create(name)?
         .write_scalar(&text)
+}
+
+/// A scalar fixed-length ASCII string attribute, as H5MD's units module
+/// has its `unit` and `system` attributes (the text is ASCII, checked by
+/// [`check_unit`]).
+fn unit_attr(loc: &Location, name: &str, value: &str) -> hdf5::Result<()> {
+    let text = FixedAscii::<MAX_STRING>::from_ascii(value.as_bytes())
+        .map_err(|_| hdf5::Error::from(format!("unit '{value}' is not ASCII text")))?;
+    loc.new_attr_builder()
+        .empty_as(&TypeDescriptor::FixedAscii(value.len().max(1)))
+        .shape(())
+        .create(name)?
+        .write_scalar(&text)
+}
+
+/// A unit string: ASCII text (H5MD's units module).
+fn check_unit(what: &str, text: &str) -> Result<(), String> {
+    check_text(what, text)?;
+    if !text.is_ascii() {
+        return Err(format!("{what} '{text}' must be ASCII text"));
+    }
+    Ok(())
 }
 
 /// A `[len]` array attribute of fixed-length strings.
@@ -1180,9 +1290,14 @@ impl H5mdReader {
         {
             return Ok(None);
         }
-        ds.attr("unit")
-            .and_then(|a| a.read_scalar::<FixedUnicode<MAX_STRING>>())
-            .map(|s| Some(s.as_str().to_string()))
+        let attr = ds.attr("unit").map_err(|e| self.error(element, e))?;
+        // ASCII as the units module says; UTF-8 as older talus files have.
+        (attr.read_scalar::<FixedAscii<MAX_STRING>>())
+            .map(|s| s.as_str().to_string())
+            .or_else(|_| {
+                (attr.read_scalar::<FixedUnicode<MAX_STRING>>()).map(|s| s.as_str().to_string())
+            })
+            .map(Some)
             .map_err(|e| self.error(element, e))
     }
 
@@ -1413,6 +1528,22 @@ mod tests {
             .to_string()
     }
 
+    /// A `unit` or `system` attribute: fixed-length ASCII (units module).
+    fn ascii_attr(loc: &Location, name: &str) -> String {
+        let attr = loc.attr(name).expect("attribute");
+        assert!(
+            matches!(
+                attr.dtype().and_then(|t| t.to_descriptor()),
+                Ok(TypeDescriptor::FixedAscii(_))
+            ),
+            "{name} is not a fixed-length ASCII string"
+        );
+        (attr.read_scalar::<FixedAscii<MAX_STRING>>())
+            .expect("ASCII attribute")
+            .as_str()
+            .to_string()
+    }
+
     fn dtype(ds: &Dataset) -> String {
         ds.dtype()
             .and_then(|t| t.to_descriptor())
@@ -1423,36 +1554,49 @@ mod tests {
     /// Every dataset a sidecar points at exists with the declared shape
     /// (frame axis at least as long), and each hyperslab selects one
     /// frame inside it. Returns the parse, or None when python3 is missing.
+    /// Parses the sidecar of `h5` and checks every data item against the
+    /// file: it names a dataset of this file (a view) with the item's
+    /// dimensions, whose values are the rows of the frame's atoms of the
+    /// dataset it maps. `exact`: the sidecar lists every frame of the file.
     fn check_sidecar(h5: &Path, exact: bool) -> Option<crate::output::xdmf::checks::Parsed> {
         let text = std::fs::read_to_string(xdmf::sidecar_path(h5)).expect("sidecar exists");
         let parsed = parse_with_python(&text)?;
+        assert_eq!(parsed.version, "3.0");
         let file = File::open(h5).expect("open h5");
         let name = h5.file_name().expect("name").to_string_lossy().into_owned();
-        let per_grid = parsed.slabs.len() / parsed.frames.max(1);
-        for (k, slab) in parsed.slabs.iter().enumerate() {
-            let (file_part, path) = slab.source.target.split_once(":/").expect("file:/path");
+        let frames = file
+            .dataset("particles/all/position/step")
+            .map(|d| d.shape()[0])
+            .unwrap_or(parsed.frames);
+        if exact {
+            assert_eq!(parsed.frames, frames);
+        }
+        for item in &parsed.items {
+            let (file_part, path) = item.target.split_once(":/").expect("file:/path");
             assert_eq!(file_part, name);
-            let ds = file.dataset(path).expect("referenced dataset exists");
-            let shape = ds.shape();
-            assert_eq!(shape.len(), slab.source.dims.len(), "{path}");
-            assert_eq!(shape[1..], slab.source.dims[1..], "{path}");
-            if exact {
-                assert_eq!(shape[0], slab.source.dims[0], "{path}");
-            } else {
-                assert!(shape[0] >= slab.source.dims[0], "{path}");
-            }
-            assert_eq!(slab.outer_dims, slab.count);
-            assert_eq!(
-                slab.start[0],
-                k / per_grid,
-                "slab {k} selects its own frame"
+            assert!(
+                path.starts_with(&format!("xdmf/frame_{}/", item.grid)),
+                "{path}"
             );
-            for axis in 0..shape.len() {
-                assert_eq!(slab.stride[axis], 1);
-                assert!(slab.start[axis] + slab.count[axis] <= slab.source.dims[axis]);
+            let ds = file.dataset(path).expect("referenced dataset exists");
+            assert_eq!(ds.shape(), item.dims, "{path}");
+            assert_eq!(item.dims[0], parsed.points[item.grid], "{path}");
+            if path.ends_with("/position") {
+                let (_, all) = read_rows(&file, "particles/all/position/value", item.grid);
+                let view: Vec<f64> = ds.read_raw().expect("view reads");
+                assert_eq!(view[..], all[..view.len()], "{path}");
             }
         }
         Some(parsed)
+    }
+
+    /// Frame `k` of a `[frames, rows, ...]` dataset, row-major.
+    fn read_rows(file: &File, path: &str, k: usize) -> (Vec<usize>, Vec<f64>) {
+        let ds = file.dataset(path).expect("dataset");
+        let shape = ds.shape();
+        let per_frame: usize = shape[1..].iter().product();
+        let all: Vec<f64> = ds.read_raw().expect("read");
+        (shape, all[k * per_frame..(k + 1) * per_frame].to_vec())
     }
 
     #[test]
@@ -1473,6 +1617,12 @@ mod tests {
         let creator = h5md.group("creator").expect("creator");
         assert_eq!(text_attr(&creator, "name"), "talus");
         assert_eq!(text_attr(&creator, "version"), env!("CARGO_PKG_VERSION"));
+        let module = h5md.group("modules/units").expect("units module");
+        let module_version: Vec<i32> = (module.attr("version"))
+            .and_then(|a| a.read_raw())
+            .expect("module version");
+        assert_eq!(module_version, UNITS_MODULE_VERSION);
+        assert_eq!(ascii_attr(&module, "system"), "SI");
 
         let g = file.group("particles/all").expect("group");
         let sim_box = g.group("box").expect("box");
@@ -1524,7 +1674,7 @@ mod tests {
                 .contains(&"unit".to_string());
             assert_eq!(has_unit, unit.is_some(), "{name}");
             if let Some(unit) = unit {
-                assert_eq!(text_attr(&ds, "unit"), *unit, "{name}");
+                assert_eq!(ascii_attr(&ds, "unit"), *unit, "{name}");
             }
             assert_eq!(
                 dtype(&g.dataset(&format!("{name}/step")).expect("step")),
@@ -1548,7 +1698,7 @@ mod tests {
         assert_eq!(step.read_raw::<i64>().expect("steps"), [0, 10, 20]);
         let time = g.dataset("position/time").expect("time");
         assert_eq!(time.read_raw::<f64>().expect("times"), [0.0, 0.125, 0.5]);
-        assert_eq!(text_attr(&time, "unit"), "s");
+        assert_eq!(ascii_attr(&time, "unit"), "s");
 
         // Values, including the row-major order of the (asymmetric) tensor.
         let stress = g
@@ -1624,6 +1774,7 @@ mod tests {
         assert_eq!(
             grid0,
             [
+                ("position", "Vector"),
                 ("velocity", "Vector"),
                 ("force", "Vector"),
                 ("image", "Vector"),
@@ -1633,8 +1784,8 @@ mod tests {
                 ("stress", "Tensor"),
             ]
         );
-        // Geometry plus 7 attributes per frame.
-        assert_eq!(parsed.slabs.len(), 3 * 8);
+        // Topology, geometry, and position plus 7 attributes per frame.
+        assert_eq!(parsed.items.len(), 3 * 10);
         assert!(parsed.geometry.iter().all(|g| g == "XYZ"));
         assert!(!dir.join("run.xmf.tmp").exists());
         std::fs::remove_dir_all(&dir).ok();
@@ -1670,15 +1821,11 @@ mod tests {
         }
         if let Some(parsed) = check_sidecar(&path, true) {
             assert!(parsed.geometry.iter().all(|g| g == "XY"));
-            let names: Vec<&str> = parsed
-                .attributes
-                .iter()
-                .filter(|a| a.0 == 1)
-                .map(|a| a.1.as_str())
-                .collect();
             assert_eq!(
-                names,
+                parsed.attribute_names(1),
                 [
+                    "position_x",
+                    "position_y",
                     "velocity_x",
                     "velocity_y",
                     "force_x",
@@ -1877,6 +2024,24 @@ mod tests {
         assert!(stress[9 * (N - 1)..].iter().all(|c| c.is_nan()));
         let (_, species) = reader.read_i64("species", 1).expect("species");
         assert_eq!(species[N - 1], 0);
+        // The sidecar's grids stop before the padding rows: N, N - 1 and 0
+        // points, every slab of a grid selecting the frame's atoms only.
+        let text = std::fs::read_to_string(xdmf::sidecar_path(&path)).expect("sidecar");
+        let points: Vec<&str> = text
+            .lines()
+            .filter_map(|l| l.split("NumberOfElements=\"").nth(1))
+            .map(|r| r.split('"').next().unwrap_or(""))
+            .collect();
+        assert_eq!(
+            points,
+            [N.to_string(), (N - 1).to_string(), "0".to_string()]
+        );
+        if let Some(parsed) = check_sidecar(&path, true) {
+            assert_eq!(parsed.points, [N, N - 1, 0]);
+            for item in &parsed.items {
+                assert_eq!(item.dims[0], [N, N - 1, 0][item.grid], "{item:?}");
+            }
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 
