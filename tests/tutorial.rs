@@ -4,6 +4,8 @@
 //! the page states is read from the page itself and compared with the run,
 //! so the text cannot drift from the program.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -62,33 +64,14 @@ fn assert_close(what: &str, page: f64, run: f64, tol: f64, why: &str) {
 }
 
 struct Run {
-    _dir: tempdir::Dir,
     last_line: String,
     deposit: String,
 }
 
-mod tempdir {
-    /// A fresh directory under the system's temporary one, removed on drop.
-    pub struct Dir(pub std::path::PathBuf);
-    impl Dir {
-        pub fn new(name: &str) -> Self {
-            let path = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&path);
-            std::fs::create_dir_all(&path).expect("temporary directory");
-            Dir(path)
-        }
-    }
-    impl Drop for Dir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
 fn run_tutorial() -> Run {
-    let dir = tempdir::Dir::new("talus-tutorial");
+    let dir = common::workdir("tutorial");
     let script = repo("inputs/tutorial/in.collapse");
-    let screen = talus(&dir.0, &["-nt", "1", "-in", script.to_str().expect("path")]);
+    let screen = talus(&dir, &["-nt", "1", "-in", script.to_str().expect("path")]);
     let last_line = line_starting(&screen, "tutorial: at rest").to_string();
     // The page's "108 grains and 414 wall particles": the grains' group and
     // the two wall bodies, as create_atoms reports them.
@@ -105,7 +88,7 @@ fn run_tutorial() -> Run {
         "{stated:?}"
     );
     let deposit = talus(
-        &dir.0,
+        &dir,
         &[
             "analyze",
             "deposit",
@@ -118,12 +101,12 @@ fn run_tutorial() -> Run {
     );
     for f in ["log.talus", "collapse.h5", "collapse.xmf"] {
         assert!(
-            dir.0.join(f).is_file(),
+            dir.join(f).is_file(),
             "the tutorial says the run writes {f}"
         );
     }
     talus(
-        &dir.0,
+        &dir,
         &[
             "analyze",
             "profile",
@@ -138,13 +121,9 @@ fn run_tutorial() -> Run {
             "profile.png",
         ],
     );
-    let png = std::fs::read(dir.0.join("profile.png")).expect("profile.png");
+    let png = std::fs::read(dir.join("profile.png")).expect("profile.png");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "profile.png is a PNG file");
-    Run {
-        _dir: dir,
-        last_line,
-        deposit,
-    }
+    Run { last_line, deposit }
 }
 
 #[test]
