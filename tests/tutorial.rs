@@ -73,6 +73,16 @@ fn run_tutorial() -> Run {
     let script = repo("inputs/tutorial/in.collapse");
     let screen = talus(&dir, &["-nt", "1", "-in", script.to_str().expect("path")]);
     let last_line = line_starting(&screen, "tutorial: at rest").to_string();
+    // The run summary's neighbour lines, as the page prints them (the
+    // builds follow the particles' displacements: the same bits, the same
+    // count).
+    for line in ["Neighbor list builds = ", "Dangerous builds = "] {
+        assert_eq!(
+            line_starting(&page(), line),
+            line_starting(&screen, line),
+            "the tutorial's summary line"
+        );
+    }
     // The page's "108 grains and 414 wall particles": the grains' group and
     // the two wall bodies, as create_atoms reports them.
     let created: Vec<f64> = screen
